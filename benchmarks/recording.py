@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from scenarios.recording import write_recording
-from scenarios.runlog import RunLog
+from scenarios.output.recording import write_recording
+from scenarios.simulation.runlog import RunLog
 
 TS = 0.01
 NOISE_WINDOWS = ((2.2, 3.2), (4.2, 5.2), (6.2, 7.2))

@@ -12,7 +12,7 @@ import timeit
 import numpy as np
 
 from robot import MovingSlide, MujocoPlant
-from scenarios.trajectory import STrajectory
+from scenarios.definition.trajectory import STrajectory
 
 TS = 0.01
 

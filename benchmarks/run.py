@@ -54,14 +54,14 @@ from benchmarks.controllers import p99, timings_us             # noqa: E402
 from benchmarks.synthesis import median_ms                     # noqa: E402
 from controllers import MPC                                    # noqa: E402
 from robot import MovingSlide, MujocoPlant                     # noqa: E402
-from scenarios.build import build_controller                   # noqa: E402
-from scenarios.config import CONTROLLERS, Scenario, load_scenario  # noqa: E402
-from scenarios.experiment import run_one                       # noqa: E402
-from scenarios.gains import model_plant                        # noqa: E402
-from scenarios.loop import padded_reference, simulate          # noqa: E402
-from scenarios.noise import draw_noise                         # noqa: E402
-from scenarios.reference import scenario_reference             # noqa: E402
-from scenarios.runlog import RunLog                            # noqa: E402
+from scenarios.simulation.build import build_controller                   # noqa: E402
+from scenarios.definition.settings import CONTROLLERS, Scenario, load_scenario  # noqa: E402
+from scenarios.running.experiment import run_one                       # noqa: E402
+from scenarios.simulation.gains import model_plant                        # noqa: E402
+from scenarios.simulation.loop import padded_reference, simulate          # noqa: E402
+from scenarios.definition.disturbances import draw_noise                         # noqa: E402
+from scenarios.definition.reference import scenario_reference             # noqa: E402
+from scenarios.simulation.runlog import RunLog                            # noqa: E402
 from synthesis import statefbk                                 # noqa: E402
 from synthesis.plant import paper_plant                        # noqa: E402
 from synthesis.statefbk import closed_loop, design             # noqa: E402
@@ -268,7 +268,7 @@ def anisotropic_norm_ms(scenario: Scenario, repeats: int) -> float:
 # ---------------------------------------------------------------------------- compare
 _COMPARE = """
 import contextlib, io, resource, sys
-from scenarios.cli import main
+from scenarios.cli.main import main
 with contextlib.redirect_stdout(io.StringIO()):
     main(["compare", sys.argv[1], "--out", sys.argv[2]])
 print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)

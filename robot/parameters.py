@@ -2,7 +2,7 @@
 
 The paper gives no geometry (ERRATA 12); the default is the mechanism of ``ROBOT.md`` with two
 values recalibrated: platform mass 2.514 -> 2.583 kg and yaw inertia 4.14e-3 -> 4.197e-3 kg m^2,
-chosen so that the model averaged along the default S (scenarios.trajectory) has the paper's
+chosen so that the model averaged along the default S (scenarios.definition.trajectory) has the paper's
 mean |B| of the x, y rows and of the psi row (eq. 40 with the ERRATA 1 fix); every velocity-row
 entry of B is then within 3 % of the paper. Both the MJCF and the Pinocchio model are built from
 this dataclass only.

@@ -12,7 +12,7 @@ import io
 from dataclasses import dataclass
 from pathlib import Path
 
-from scenarios.cli import main
+from scenarios.cli.main import main
 
 RUN_H2 = ("run", "{toml}", "--controller", "h2", "--out", "{tmp}/out.rrd")
 # the S moved so that 'line 1' passes close to a singular pose of the mechanism (in reach)

@@ -17,14 +17,14 @@ import pytest
 import rerun as rr
 
 from bad_inputs import CASES, NEAR_SINGULAR, BadInput, run_case
-from scenarios.cli import main
+from scenarios.cli.main import main
 from controllers import MPCSettings
 from robot import SlideParameters
-from scenarios.config import Scenario, StaticEntry, TimingSettings, TunedMPCEntry, load_scenario
-from scenarios.experiment import run_one
-from scenarios.noise import NoiseSettings
-from scenarios.tables import from_table
-from scenarios.trajectory import STrajectory
+from scenarios.definition.settings import Scenario, StaticEntry, TimingSettings, TunedMPCEntry, load_scenario
+from scenarios.running.experiment import run_one
+from scenarios.definition.disturbances import NoiseSettings
+from scenarios.definition.tables import from_table
+from scenarios.definition.trajectory import STrajectory
 from synthesis.plant import paper_plant
 from synthesis.statefbk import design
 

@@ -14,10 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scenarios.config import CONTROLLERS, load_scenario
-from scenarios.experiment import RunOutcome, compare, recording_path
-from scenarios.recording import SCALAR_SERIES, extras_path, read_scalar_series
-from scenarios.runlog import RunLog
+from scenarios.definition.settings import CONTROLLERS, load_scenario
+from scenarios.evaluation.outcome import RunOutcome
+from scenarios.running.experiment import compare, recording_path
+from scenarios.output.recording import SCALAR_SERIES, extras_path, read_scalar_series
+from scenarios.simulation.runlog import RunLog
 
 CONSOLE = Path(sys.executable).with_name("moving-slide")
 SCENARIO, SEED = "paper-identical", 3

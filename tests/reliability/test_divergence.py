@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import scenarios.experiment
-from scenarios.cli import main
-from scenarios.recording import META, SCALAR_SERIES, read_recording_summary, read_scalar_series
+import scenarios.running.experiment
+from scenarios.cli.main import main
+from scenarios.output.recording import META, SCALAR_SERIES, read_recording_summary, read_scalar_series
 
 
 class Sabotaged:
@@ -70,9 +70,9 @@ CASES = (
 def test_diverged_run_stops_with_exit_3_and_a_readable_recording(
         case: Divergence, tmp_path: Path, capsys: pytest.CaptureFixture[str],
         monkeypatch: pytest.MonkeyPatch) -> None:
-    real = scenarios.experiment.build_controller
+    real = scenarios.running.experiment.build_controller
     if case.scale != 1.0 or case.nan_at is not None:
-        monkeypatch.setattr(scenarios.experiment, "build_controller",
+        monkeypatch.setattr(scenarios.running.experiment, "build_controller",
                             lambda *args: Sabotaged(real(*args), case.scale, case.nan_at))
     toml, out = tmp_path / f"{case.id}.toml", tmp_path / f"{case.id}.rrd"
     toml.write_text(case.toml)

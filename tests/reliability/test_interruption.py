@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
-import scenarios.experiment
+import scenarios.running.experiment
 from controllers import StaticFeedback
 from robot import MujocoPlant
-from scenarios.cli import main
-from scenarios.recording import META, SCALAR_SERIES, read_recording_summary, read_scalar_series
+from scenarios.cli.main import main
+from scenarios.output.recording import META, SCALAR_SERIES, read_recording_summary, read_scalar_series
 
 CONSOLE = Path(sys.executable).with_name("moving-slide")
 
@@ -41,13 +41,13 @@ def interrupt_on_call(monkeypatch: pytest.MonkeyPatch, owner: type, method: str,
 
 def sigint_while_recording(monkeypatch: pytest.MonkeyPatch) -> None:
     """Deliver a real SIGINT to this process as each recording starts being written."""
-    real = scenarios.experiment.write_recording
+    real = scenarios.running.experiment.write_recording
 
     def wrapped(*args, **kwargs):
         os.kill(os.getpid(), signal.SIGINT)
         time.sleep(0.01)  # let the handler run while the file is still open
         return real(*args, **kwargs)
-    monkeypatch.setattr(scenarios.experiment, "write_recording", wrapped)
+    monkeypatch.setattr(scenarios.running.experiment, "write_recording", wrapped)
 
 
 def cpu_seconds(pid: int) -> float:

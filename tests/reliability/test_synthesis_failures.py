@@ -14,9 +14,9 @@ import cvxpy as cp
 import numpy as np
 import pytest
 
-import scenarios.gains
+import scenarios.simulation.gains
 import synthesis.statefbk as statefbk
-from scenarios.cli import main
+from scenarios.cli.main import main
 from synthesis.plant import GeneralisedPlant, paper_plant
 from synthesis.statefbk import SynthesisError, SynthesisResult, design
 
@@ -138,12 +138,12 @@ def test_the_cli_reports_a_failed_synthesis_and_caches_nothing(
 def cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> tuple[Path, list[tuple]]:
     """An empty cache folder, and the list of (method, a) that were really synthesised."""
     monkeypatch.setenv("MOVING_SLIDE_CACHE", str(tmp_path))
-    real, calls = scenarios.gains.design, []
+    real, calls = scenarios.simulation.gains.design, []
 
     def counting(plant: GeneralisedPlant, method: str, a: float) -> SynthesisResult:
         calls.append((method, a))
         return real(plant, method, a)
-    monkeypatch.setattr(scenarios.gains, "design", counting)
+    monkeypatch.setattr(scenarios.simulation.gains, "design", counting)
     return tmp_path, calls
 
 
@@ -170,11 +170,11 @@ CHANGES = [  # (id, plant, method, a, gain changes): each differs from the base 
 def test_any_change_of_input_is_a_new_design(plant: GeneralisedPlant, method: str, a: float,
                                              gain_changes: bool, cache: tuple[Path, list[tuple]]) -> None:
     folder, calls = cache
-    base = scenarios.gains.cached_design(PLANT, "anisotropic", 0.25)
-    again = scenarios.gains.cached_design(PLANT, "anisotropic", 0.25)
+    base = scenarios.simulation.gains.cached_design(PLANT, "anisotropic", 0.25)
+    again = scenarios.simulation.gains.cached_design(PLANT, "anisotropic", 0.25)
     assert len(calls) == 1 and len(list(folder.glob("*.json"))) == 1
     np.testing.assert_array_equal(again.Kx, base.Kx)
-    changed = scenarios.gains.cached_design(plant, method, a)
+    changed = scenarios.simulation.gains.cached_design(plant, method, a)
     assert calls == [("anisotropic", 0.25), (method, a)]
     assert len(list(folder.glob("*.json"))) == 2
     assert np.array_equal(changed.Kx, base.Kx) is not gain_changes
@@ -211,10 +211,10 @@ CORRUPTIONS = [
 def test_a_corrupted_cache_file_is_synthesised_again(corrupt: Callable[[str], str],
                                                      cache: tuple[Path, list[tuple]]) -> None:
     folder, calls = cache
-    base = scenarios.gains.cached_design(PLANT, "anisotropic", 0.25)
+    base = scenarios.simulation.gains.cached_design(PLANT, "anisotropic", 0.25)
     (path,) = folder.glob("*.json")
     path.write_text(corrupt(path.read_text()))
-    again = scenarios.gains.cached_design(PLANT, "anisotropic", 0.25)
+    again = scenarios.simulation.gains.cached_design(PLANT, "anisotropic", 0.25)
     assert len(calls) == 2, "the corrupted file must not be trusted"
     np.testing.assert_array_equal(again.Kx, base.Kx)
     np.testing.assert_array_equal(again.Kr, base.Kr)

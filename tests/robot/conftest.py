@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from robot import MovingSlide, MujocoPlant
-from scenarios.trajectory import STrajectory
+from scenarios.definition.trajectory import STrajectory
 
 
 @pytest.fixture(scope="session")

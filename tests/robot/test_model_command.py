@@ -5,7 +5,7 @@ import json
 import mujoco
 import numpy as np
 
-from scenarios.cli import main
+from scenarios.cli.main import main
 
 
 def test_json_has_the_averaged_model_and_the_paper_side_by_side(capsys):

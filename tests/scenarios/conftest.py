@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from scenarios.config import load_scenario
-from scenarios.experiment import compare
+from scenarios.definition.settings import load_scenario
+from scenarios.running.experiment import compare
 
 
 @pytest.fixture(scope="session", autouse=True)

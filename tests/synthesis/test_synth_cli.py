@@ -3,30 +3,17 @@
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from scenarios.cli.commands import synth as command
 from synthesis.plant import paper_plant
 from synthesis.statefbk import closed_loop
 from synthesis.sysnorm import anisotropic_norm
 
-COMMAND = Path(__file__).resolve().parents[2] / "scenarios" / "commands" / "synth.py"
-
-
-def load_command():
-    """The synth command module on its own, without importing its sibling commands."""
-    spec = importlib.util.spec_from_file_location("synth_command_under_test", COMMAND)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)  # type: ignore[union-attr]
-    return module
-
-
 def run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
-    command = load_command()
     parser = argparse.ArgumentParser(prog="moving-slide")
     command.register(parser.add_subparsers(dest="command"))
     args = parser.parse_args(argv)
@@ -85,10 +72,8 @@ def test_bad_input_is_a_value_error(argv: list[str], message: str,
 
 def test_registered_in_the_cli(capsys: pytest.CaptureFixture[str]) -> None:
     """Through ``moving-slide`` itself, once every registered command module is importable."""
-    try:
-        from scenarios import cli
-    except Exception as error:  # noqa: BLE001  another command module not ready yet
-        pytest.skip(f"scenarios.commands not importable yet: {type(error).__name__}: {error}")
+    from scenarios.cli import main as cli
+
     assert cli.main(["synth", "--method", "h2", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["method"] == "h2"
     assert cli.main(["synth", "--a", "-1"]) == 2

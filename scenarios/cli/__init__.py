@@ -1,0 +1,1 @@
+"""The ``moving-slide`` command line (:func:`scenarios.cli.main.main`) and its commands."""

@@ -1,0 +1,86 @@
+"""``moving-slide compare SCENARIO``: all five controllers on the same noise, the paper's
+claims checked, every run recorded."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from scenarios.evaluation.claims import evaluate
+from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
+                                       scenario_and_seed, status_exit)
+from scenarios.definition.settings import CONTROLLERS, load_scenario
+from scenarios.evaluation.outcome import RunOutcome
+from scenarios.running.experiment import check_output_path, compare
+from scenarios.output.report import claims_text, comparison_json, table
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "compare", help="run all five controllers on a scenario and check the paper's claims",
+        description="Run mpc, mpc-tuned, h2, hinf and anisotropic on the same scenario and "
+                    "noise; print metrics and the paper's claims; write one .rrd per run.")
+    add_scenario_arguments(parser)
+    parser.add_argument("--out", type=Path, default=None, metavar="DIR",
+                        help=f"folder for the recordings (default: {DEFAULT_FOLDER})")
+    parser.add_argument("--figure", type=Path, default=None, metavar="FILE.png",
+                        help="also draw a Fig.-3-style figure (needs matplotlib: pip install "
+                             "'moving-slide[figure]')")
+    parser.set_defaults(handler=handle)
+
+
+def _progress(total: int):
+    """A progress line on stderr after each run: [##...] 2/5 mpc-tuned: completed (0.34 s)."""
+    done: list[str] = []
+
+    def report(name: str, outcome: RunOutcome) -> None:
+        done.append(name)
+        bar = "#" * len(done) + "." * (total - len(done))
+        say(f"[{bar}] {len(done)}/{total} {name}: {outcome.log.status} "
+            f"({outcome.metrics.wall_s:.2f} s)")
+    return report
+
+
+def handle(args: argparse.Namespace) -> int:
+    scenario, seed = scenario_and_seed(args)
+    folder = args.out
+    if folder is None:
+        DEFAULT_FOLDER.mkdir(exist_ok=True)
+        folder = DEFAULT_FOLDER
+    if not folder.is_dir():
+        what = "is a file, not a folder" if folder.exists() else "folder does not exist"
+        raise ValueError(f"--out {str(folder)!r}: {what}")
+    check_output_path(folder / "probe.rrd")
+    if args.figure is not None:
+        from scenarios.output.figure import check_figure_path
+        check_figure_path(args.figure)
+    try:
+        baseline = load_scenario(scenario.baseline) if scenario.baseline else None
+    except ValueError as error:
+        raise ValueError(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
+
+    outcomes = compare(scenario, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)))
+    statuses = [o.log.status for o in outcomes.values()]
+    base = None
+    if baseline is not None and "interrupted" not in statuses:
+        say(f"baseline {baseline.name} for the 'best settings' claim:")
+        base = compare(baseline, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)))
+        statuses += [o.log.status for o in base.values()]
+    claims = evaluate({n: o.metrics for n, o in outcomes.items()},
+                      {n: o.log for n, o in outcomes.items()},
+                      None if base is None else {n: o.metrics for n, o in base.items()},
+                      baseline.name if baseline is not None else "")
+    if args.json:
+        print(json.dumps(comparison_json(scenario.name, seed, outcomes, claims)))
+    else:
+        print(f"{scenario.name} (seed {seed}): {scenario.description}")
+        print(table(outcomes))
+        print()
+        print(claims_text(claims))
+    if args.figure is not None and outcomes:
+        from scenarios.output.figure import draw_comparison
+        draw_comparison(args.figure, scenario, {n: o.log for n, o in outcomes.items()})
+        say(f"figure: {args.figure}")
+    say(f"recordings in {folder}/")
+    return status_exit(statuses)

@@ -1,0 +1,87 @@
+"""``moving-slide model``: our averaged model along the S next to the paper's eqs. (39)-(40),
+or the robot's MJCF for the MuJoCo viewer."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from robot import MovingSlide, averaged_model
+from scenarios.definition.trajectory import STrajectory
+from synthesis.plant import PAPER_A, PAPER_B
+
+PAPER_TS = 0.01                       # sampling period of eqs. (39)-(40)
+COUPLING = ((2, 3), (2, 4), (5, 3), (5, 4))   # psi-row velocity couplings of A
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "model", help="averaged robot model vs the paper, or the MJCF",
+        description="Averages the discrete model (eq. 37) along the default S trajectory and "
+                    "compares it with the paper's A, B (eqs. 39-40, B[4,1] fixed per ERRATA 1).")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    parser.add_argument("--mjcf", type=Path, metavar="FILE",
+                        help="write the MJCF to FILE (open with: python -m mujoco.viewer --mjcf FILE)")
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    slide = MovingSlide()
+    if args.mjcf is not None:
+        try:
+            args.mjcf.write_text(slide.mjcf())
+        except OSError as error:
+            raise ValueError(f"--mjcf: cannot write {args.mjcf}: {error.strerror}") from None
+        print(f"wrote {args.mjcf} (python -m mujoco.viewer --mjcf {args.mjcf})", file=sys.stderr)
+        if not args.json:
+            return 0
+    report = compare_with_paper(slide, STrajectory())
+    print(json.dumps(report, indent=2) if args.json else table(report))
+    return 0
+
+
+def compare_with_paper(slide: MovingSlide, trajectory: STrajectory) -> dict:
+    """Averaged A, B along the S at the paper's Ts, the paper's matrices and their differences."""
+    ref = trajectory.sample(PAPER_TS)
+    a, b = averaged_model(slide, ref.y, ref.yd, PAPER_TS)
+    return {
+        "Ts": PAPER_TS,
+        "A": a.tolist(),
+        "B": b.tolist(),
+        "paper_A": PAPER_A.tolist(),
+        "paper_B": PAPER_B.tolist(),
+        "B_velocity_rows_relative_error": (b[3:] / PAPER_B[3:] - 1).tolist(),
+        "A_coupling_ratio": {f"A[{i},{j}]": a[i, j] / PAPER_A[i, j] for i, j in COUPLING},
+        "samples": int(ref.t.size),
+        "min_singularity_margin": float(np.min(slide.singularity_margin(ref.y))),
+        "parameters": dataclasses.asdict(slide.params),
+        "trajectory": dataclasses.asdict(trajectory),
+    }
+
+
+def table(report: dict) -> str:
+    """Readable side-by-side table of our averaged A, B and the paper's."""
+    def side_by_side(name: str, ours: list, paper: list) -> list[str]:
+        width = 12 * len(ours[0])
+        lines = [f"{name + ' (ours)':<{width}}   {name + ' (paper)':<{width}}"]
+        for mine, theirs in zip(ours, paper):
+            lines.append("".join(f"{v:12.4e}" for v in mine) + "   " + "".join(f"{v:12.4e}" for v in theirs))
+        return lines
+
+    rel = np.array(report["B_velocity_rows_relative_error"]) * 100
+    lines = [f"Averaged model along the S (Ts = {report['Ts']} s, {report['samples']} samples) "
+             f"vs eqs. (39)-(40), B[4,1] = -0.010626 (ERRATA 1)", ""]
+    lines += side_by_side("A", report["A"], report["paper_A"]) + [""]
+    lines += side_by_side("B", report["B"], report["paper_B"]) + [""]
+    lines.append("B velocity rows, ours / paper - 1 [%]:")
+    lines += ["".join(f"{v:9.2f}" for v in row) for row in rel]
+    lines.append(f"max |error| = {np.abs(rel).max():.2f} %")
+    lines.append("A psi-row couplings, ours / paper: " + "  ".join(
+        f"{key} {ratio:.2f}" for key, ratio in report["A_coupling_ratio"].items()))
+    lines.append(f"smallest singularity margin along the S: {report['min_singularity_margin']:.3f}")
+    return "\n".join(lines)

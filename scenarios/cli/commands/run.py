@@ -1,0 +1,43 @@
+"""``moving-slide run SCENARIO --controller NAME``: one closed-loop run, recorded to Rerun."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from scenarios.simulation.build import check_controller_name
+from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
+                                       scenario_and_seed, status_exit)
+from scenarios.definition.settings import CONTROLLERS
+from scenarios.running.experiment import check_output_path, recording_path, run_one
+from scenarios.output.report import outcome_json, table
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("run", help="run one controller on a scenario against MuJoCo",
+                                   description="Run one controller on a scenario; write a .rrd.")
+    add_scenario_arguments(parser)
+    parser.add_argument("--controller", required=True, metavar="NAME",
+                        help=f"one of: {', '.join(CONTROLLERS)}")
+    parser.add_argument("--out", type=Path, default=None, metavar="FILE.rrd",
+                        help=f"recording (default: {DEFAULT_FOLDER}/SCENARIO-NAME-seedN.rrd)")
+    parser.set_defaults(handler=handle)
+
+
+def handle(args: argparse.Namespace) -> int:
+    name = check_controller_name(args.controller)
+    scenario, seed = scenario_and_seed(args)
+    out = args.out
+    if out is None:
+        DEFAULT_FOLDER.mkdir(exist_ok=True)
+        out = recording_path(DEFAULT_FOLDER, scenario, name, seed)
+    check_output_path(out)
+    outcome = run_one(scenario, name, seed, out)
+    if args.json:
+        print(json.dumps({"scenario": scenario.name, "seed": seed, "controller": name,
+                          **outcome_json(outcome)}))
+    else:
+        print(table({name: outcome}))
+    say(f"{name}: {outcome.log.status}; recording {outcome.recording}")
+    return status_exit([outcome.log.status])

@@ -1,0 +1,86 @@
+"""``moving-slide synth``: H2, H-infinity or anisotropic state-feedback gains, or a gamma(a)
+sweep."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from synthesis.plant import GeneralisedPlant, paper_plant
+from synthesis.statefbk import SynthesisResult, design
+from synthesis.sweep import sweep
+
+PLANTS = ["paper", "model"]
+METHODS = ["h2", "hinf", "anisotropic"]
+
+
+def _levels(text: str) -> list[float]:
+    try:
+        return [float(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--sweep-a: comma-separated numbers, got {text!r}") \
+            from None
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "synth", help="design a state-feedback gain (H2, H-infinity, anisotropic)",
+        description="State-feedback synthesis on the generalised plant (eqs. 1-3, 13): prints "
+                    "gamma, the gains Kx, Kr = -Kx E and the closed loop's norms.")
+    parser.add_argument("--method", choices=METHODS, default="anisotropic")
+    parser.add_argument("--a", type=float, default=0.25,
+                        help="mean anisotropy level (design level, or the level of the "
+                             "reported anisotropic norm for h2/hinf); default 0.25")
+    parser.add_argument("--qy", type=float, default=0.05, help="Qy = qy I (eq. 13)")
+    parser.add_argument("--qu", type=float, default=1e-4, help="Qu = qu I (eq. 13)")
+    parser.add_argument("--plant", choices=PLANTS, default="paper",
+                        help="paper: eqs. 39-41 with the ERRATA 1 fix; model: our robot's "
+                             "model averaged along the S of --scenario")
+    parser.add_argument("--scenario", default="paper-identical", metavar="SCENARIO",
+                        help="with --plant model: the scenario whose S, robot and Ts give the "
+                             "averaged model (default paper-identical)")
+    parser.add_argument("--sweep-a", type=_levels, default=None, metavar="A1,A2,...",
+                        help="anisotropic designs at these levels instead of one design")
+    parser.add_argument("--json", action="store_true", help="machine-readable output")
+    parser.set_defaults(handler=run)
+
+
+def plant_from_args(args: argparse.Namespace) -> GeneralisedPlant:
+    """The plant selected by --plant with the weights --qy, --qu."""
+    if args.plant == "paper":
+        return paper_plant(qy=args.qy, qu=args.qu)
+    if args.plant == "model":
+        from scenarios.definition.settings import load_scenario
+        from scenarios.simulation.gains import model_plant
+        return model_plant(load_scenario(args.scenario), args.qy, args.qu)
+    raise ValueError(f"--plant: must be one of {PLANTS}, got {args.plant!r}")
+
+
+def _summary(result: SynthesisResult) -> str:
+    def matrix(M) -> str:
+        return "\n".join("    " + " ".join(f"{v:12.5g}" for v in row) for row in M)
+    n = result.norms
+    return "\n".join([
+        f"method {result.method}   a = {result.a:g}   gamma = {result.gamma:.8g}   "
+        f"status {result.status}",
+        f"iterations {result.iterations}   solver {result.solve_s:.3f} s   "
+        f"wall {result.wall_s:.3f} s",
+        f"closed loop: ||T||_2 = {n['h2']:.8g}   ||T||_inf = {n['hinf']:.8g}   "
+        f"||T||_a = {n['anisotropic']:.8g} (a = {result.a:g})",
+        "Kx =", matrix(result.Kx), "Kr =", matrix(result.Kr)])
+
+
+def run(args: argparse.Namespace) -> int:
+    plant = plant_from_args(args)
+    if args.sweep_a is not None:
+        result = sweep(plant, args.sweep_a)
+        print(json.dumps(result.rows()) if args.json else result.table())
+        return 0
+    result = design(plant, args.method, args.a)
+    if args.json:
+        keys = ("method", "a", "gamma", "status", "iterations", "solve_s", "Kx", "Kr", "norms")
+        full = result.as_dict()
+        print(json.dumps({key: full[key] for key in keys}))
+    else:
+        print(_summary(result))
+    return 0

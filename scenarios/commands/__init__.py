@@ -1,5 +1,0 @@
-"""Subcommands of the ``moving-slide`` CLI; each module registers one (see scenarios.cli)."""
-
-from scenarios.commands import compare, model, run, synth
-
-ALL = (model, synth, run, compare)

@@ -1,0 +1,71 @@
+"""Numbers of one run: tracking errors, torque effort and smoothness, overall and in the
+parts of the run the paper's claims speak about (segment changes, noise bursts)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from scenarios.definition.disturbances import in_windows
+from scenarios.simulation.runlog import RunLog
+
+AXES = ("x", "y", "psi")
+TRANSITION_HALF_WIDTH_S = 0.25  # a segment change "region": +-0.25 s around its time mark
+
+
+@dataclass(frozen=True)
+class RunMetrics:
+    steps: int
+    status: str
+    rms_error: dict[str, float]          # per axis, m / rad
+    max_error: dict[str, float]          # per axis, m / rad
+    rms_position_error: float            # sqrt(mean(ex^2 + ey^2)) [m]
+    transition_rms_position_error: float  # the same within +-0.25 s of the segment marks [m]
+    rms_torque: float                    # over all four drives [N m]
+    max_torque: float                    # [N m]
+    rms_torque_rate: float               # RMS of (u_k - u_{k-1}) / Ts [N m / s]
+    burst_rms_torque_rate: float         # inside the noise windows
+    quiet_rms_torque_rate: float         # outside the noise windows
+    max_loop_violation: float            # [m]
+    wall_s: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _rms(values: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(values)))) if values.size else float("nan")
+
+
+def transition_mask(log: RunLog) -> np.ndarray:
+    """Steps within TRANSITION_HALF_WIDTH_S of a segment change: a mark passed while the
+    reference moves (the start from rest and the final stop are not segment changes)."""
+    if log.steps < 2:
+        return np.zeros(log.steps, dtype=bool)
+    speed = np.hypot(*np.gradient(log.reference[:, :2], log.t, axis=0).T)
+    moving = [m for m, _ in log.marks if np.interp(m, log.t, speed) > 1e-3 * speed.max()]
+    windows = [(m - TRANSITION_HALF_WIDTH_S, m + TRANSITION_HALF_WIDTH_S) for m in moving]
+    return in_windows(log.t, windows)
+
+
+def run_metrics(log: RunLog) -> RunMetrics:
+    error = log.error
+    position_error = np.hypot(error[:, 0], error[:, 1])
+    rate = np.diff(log.u, axis=0, prepend=log.u[:1]) / log.Ts
+    burst = in_windows(log.t, log.noise_windows)
+    return RunMetrics(
+        steps=log.steps,
+        status=log.status,
+        rms_error={axis: _rms(error[:, i]) for i, axis in enumerate(AXES)},
+        max_error={axis: float(np.max(np.abs(error[:, i]), initial=0.0)) for i, axis in enumerate(AXES)},
+        rms_position_error=_rms(position_error),
+        transition_rms_position_error=_rms(position_error[transition_mask(log)]),
+        rms_torque=_rms(log.u),
+        max_torque=float(np.max(np.abs(log.u), initial=0.0)),
+        rms_torque_rate=_rms(rate),
+        burst_rms_torque_rate=_rms(rate[burst]),
+        quiet_rms_torque_rate=_rms(rate[~burst]),
+        max_loop_violation=float(np.max(log.loop_violation, initial=0.0)),
+        wall_s=log.wall_s,
+    )

@@ -1,0 +1,61 @@
+"""A Fig.-3-style figure of a comparison: errors of x, y, psi and each controller's torques
+over time, the noise windows shaded and the segment changes marked (matplotlib, optional)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from scenarios.definition.settings import Scenario
+from scenarios.simulation.runlog import RunLog
+
+
+def _pyplot():
+    try:
+        import matplotlib
+    except ImportError:
+        raise ValueError("--figure needs matplotlib: pip install 'moving-slide[figure]'") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def check_figure_path(path: Path) -> None:
+    """ValueError before any work if the figure cannot be written."""
+    _pyplot()
+    if path.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise ValueError(f"--figure {str(path)!r}: must end in .png, .pdf or .svg")
+    folder = path.parent if str(path.parent) else Path(".")
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"--figure {str(path)!r}: {str(folder)!r} is a file, not a folder")
+    if not folder.is_dir():
+        raise ValueError(f"--figure {str(path)!r}: folder {str(folder)!r} does not exist")
+
+
+def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog]) -> None:
+    plt = _pyplot()
+    names = list(logs)
+    fig, axes = plt.subplots(3 + len(names), 1, figsize=(9, 2.0 * (3 + len(names))), sharex=True)
+    scale = (("x error [mm]", 1e3), ("y error [mm]", 1e3), ("psi error [mrad]", 1e3))
+    for i, (label, factor) in enumerate(scale):
+        for name in names:
+            axes[i].plot(logs[name].t, logs[name].error[:, i] * factor, lw=0.8, label=name)
+        axes[i].set_ylabel(label)
+    axes[0].legend(ncol=len(names), fontsize=7, loc="upper left")
+    for j, name in enumerate(names):
+        ax = axes[3 + j]
+        for d in range(4):
+            ax.plot(logs[name].t, logs[name].u[:, d], lw=0.7, label=f"u{d + 1}")
+        ax.set_ylabel(f"{name}\ntorque [N m]")
+    axes[3].legend(ncol=4, fontsize=7, loc="upper left")
+    first = next(iter(logs.values()))
+    for ax in axes:
+        for start, end in scenario.noise.windows:
+            ax.axvspan(start, end, color="0.85", zorder=0)
+        for mark, _ in first.marks:
+            ax.axvline(mark, color="0.5", lw=0.5, ls=":")
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(f"{scenario.name}: {scenario.description}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)

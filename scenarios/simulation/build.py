@@ -1,0 +1,36 @@
+"""The five controllers of a scenario, by name: mpc, mpc-tuned (both re-linearising the
+Pinocchio model every step) and the static h2, hinf, anisotropic gains."""
+
+from __future__ import annotations
+
+from controllers import MPC, Controller, StaticFeedback, TunedMPC, measurement_noise_error_std
+from robot import MovingSlide
+from scenarios.definition.settings import CONTROLLERS, Scenario
+from scenarios.simulation.gains import averaged_plant_matrices, scenario_gains
+from scenarios.definition.tables import did_you_mean
+
+
+def check_controller_name(name: str) -> str:
+    if name not in CONTROLLERS:
+        raise ValueError(f"controller {name!r} is unknown{did_you_mean(name, CONTROLLERS)}; "
+                         f"allowed: {', '.join(CONTROLLERS)}")
+    return name
+
+
+def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Controller:
+    check_controller_name(name)
+    Ts = scenario.timing.Ts
+    entries = scenario.controllers
+    if name in ("mpc", "mpc-tuned"):
+        def linearise(y, yd):
+            return slide.discrete_model(y, yd, Ts)   # eqs. 37-38 at the current state
+        if name == "mpc":
+            return MPC(entries.mpc.settings(Ts), linearise, name=name)
+        nominal = entries.mpc_tuned.nominal_error_std
+        if nominal == 0.0:
+            # ERRATA 11: the nominal measurement noise gives the identical-settings weight
+            A, _ = averaged_plant_matrices(scenario)
+            nominal = measurement_noise_error_std(scenario.noise.measurement_std, A)
+        return TunedMPC(entries.mpc_tuned.tuned_settings(Ts, nominal), linearise, name=name)
+    result = scenario_gains(scenario, name)
+    return StaticFeedback(name, result.Kx, result.Kr)

@@ -1,0 +1,142 @@
+"""The stepping loop: each Ts, read MuJoCo's state, add the scenario's noise, call the
+controller, hold its torques over the physics substeps.
+
+``simulate`` is a pure function of (scenario, controller, seed): the noise is drawn up front
+from the seed, the plant is built fresh, and nothing global is touched. It never raises for
+a run that goes wrong: a divergence (non-finite state or torque, tracking error beyond the
+scenario's limits, a pose near a singularity) or a Ctrl-C ends the run early and the
+returned ``RunLog`` holds every step completed so far, with ``status`` saying why.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from controllers import Controller
+from robot import MovingSlide, MujocoPlant
+from scenarios.definition.settings import Scenario
+from scenarios.definition.disturbances import draw_noise
+from scenarios.simulation.runlog import RunLog
+from scenarios.definition.trajectory import ReferenceSamples
+
+
+def padded_reference(reference: np.ndarray, horizon: int) -> np.ndarray:
+    """The reference (N, 3) followed by ``horizon`` copies of its final pose: rows k .. k + horizon
+    are step k's window r_k ... r_{k+horizon}, padded with the final pose past the end."""
+    return np.concatenate((reference, np.repeat(reference[-1:], horizon, axis=0)))
+
+
+SINGULARITY_CHECK_PERIOD = 10  # steps between checks of the pose's distance to singularity
+
+
+def _near_singular(slide: MovingSlide, y: np.ndarray) -> str:
+    """Why the pose is unsafe ('' if it is not): out of reach or below the margin."""
+    margin = slide.singularity_margin(y)  # ValueError if out of reach
+    if margin < slide.params.min_margin:
+        return (f"pose {np.round(y, 4).tolist()} has singularity margin {margin:.3f} < "
+                f"robot.min_margin = {slide.params.min_margin:g}")
+    return ""
+
+
+def _divergence(scenario: Scenario, x: np.ndarray, u: np.ndarray, r: np.ndarray) -> str:
+    """Why the run must stop at this step, or '' if it may go on (on Python floats: a few
+    scalars are cheaper there than in numpy calls)."""
+    limits = scenario.limits
+    state, torques = x.tolist(), u.tolist()
+    if not all(map(math.isfinite, state + torques)):
+        return "non-finite state or torque"
+    (px, py, psi, *_), (rx, ry, rpsi) = state, r.tolist()
+    position_error = math.hypot(px - rx, py - ry)
+    if position_error > limits.max_position_error:
+        return (f"position error {position_error:.3g} m exceeds limits.max_position_error "
+                f"= {limits.max_position_error:g} m")
+    angle_error = abs(psi - rpsi)
+    if angle_error > limits.max_angle_error:
+        return (f"angle error {angle_error:.3g} rad exceeds limits.max_angle_error "
+                f"= {limits.max_angle_error:g} rad")
+    torque = max(map(abs, torques))
+    if torque > limits.max_torque:
+        return f"torque {torque:.3g} N m exceeds limits.max_torque = {limits.max_torque:g} N m"
+    return ""
+
+
+def simulate(
+    scenario: Scenario,
+    controller: Controller,
+    seed: int,
+    slide: MovingSlide,
+    reference: ReferenceSamples,
+) -> RunLog:
+    """Run ``controller`` against MuJoCo over the scenario's reference."""
+    Ts = scenario.timing.Ts
+    t = reference.t
+    steps = t.size
+    noise = draw_noise(scenario.noise, t, seed)
+    plant = MujocoPlant(slide, control_period=Ts, timestep=scenario.timing.physics_step,
+                        integrator=scenario.timing.integrator)
+    plant.reset(reference.y[0], reference.yd[0])
+    controller.reset()
+    horizon = controller.horizon
+    windows = padded_reference(reference.y, horizon)
+
+    y_log = np.full((steps, 3), np.nan)
+    yd_log = np.full((steps, 3), np.nan)
+    measured = np.full((steps, 6), np.nan)
+    u_log = np.full((steps, 4), np.nan)
+    violation = np.full(steps, np.nan)
+    extras: dict[str, list[float]] = {}
+    status = "completed"
+    k = 0
+    start = time.perf_counter()
+    try:
+        for k in range(steps):
+            y, yd = plant.state()
+            x = np.concatenate((y, yd))
+            x_meas = x + noise.measurement[k]
+            r = windows[k:k + horizon + 1]
+            u = controller.step(x_meas, r)
+            y_log[k], yd_log[k], measured[k], u_log[k] = y, yd, x_meas, u
+            for key, value in controller.diagnostics().items():
+                extras.setdefault(key, []).append(value)
+            why = _divergence(scenario, x, u, r[0])
+            if not why and k % SINGULARITY_CHECK_PERIOD == 0:
+                why = _near_singular(slide, y)
+            if why:
+                status = f"diverged at t = {t[k]:.2f} s: {why}"
+                break
+            plant.step(u, platform_wrench=noise.process[k])
+            violation[k] = plant.loop_violation()
+        else:
+            k = steps
+    except KeyboardInterrupt:
+        status = "interrupted"
+    except ValueError as error:  # the model refuses the pose (out of reach, near singular)
+        finite = all(np.isfinite(part).all() for part in plant.state())
+        status = f"diverged at t = {t[k]:.2f} s: {error if finite else 'non-finite state'}"
+    # rows 0 .. done-1 are complete; a diverged step keeps its row (state and torque that broke)
+    done = k + 1 if status.startswith("diverged") and not np.isnan(u_log[k]).any() else k
+    wall = time.perf_counter() - start
+    if done and np.isnan(violation[done - 1]):
+        violation[done - 1] = plant.loop_violation()
+    return RunLog(
+        scenario=scenario.name,
+        controller=controller.name,
+        seed=seed,
+        Ts=Ts,
+        t=t[:done].copy(),
+        reference=reference.y[:done].copy(),
+        y=y_log[:done],
+        yd=yd_log[:done],
+        measured=measured[:done],
+        u=u_log[:done],
+        noise_std=(noise.level * max(scenario.noise.measurement_std, scenario.noise.process_std))[:done],
+        loop_violation=violation[:done],
+        marks=reference.marks,
+        noise_windows=scenario.noise.windows,
+        status=status,
+        wall_s=wall,
+        extras={key: np.asarray(values[:done]) for key, values in extras.items()},
+    )

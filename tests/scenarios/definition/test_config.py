@@ -1,0 +1,72 @@
+"""Scenario files: the shipped ones load with the paper's settings; bad files are refused
+with one line naming the field and the allowed range."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from scenarios.definition.settings import load_scenario, scenario_from_dict, shipped_scenarios
+
+
+def test_shipped_scenarios_hold_the_papers_settings():
+    assert {"paper-identical", "paper-best"} <= set(shipped_scenarios())
+    identical, best = load_scenario("paper-identical"), load_scenario("paper-best")
+    for s in (identical, best):
+        assert s.timing.Ts == 0.01 and s.timing.substeps == 10
+        assert s.noise.measurement_std == 5e-5 and s.noise.amplification == 10.0
+        assert s.noise.windows == ((2.2, 3.2), (4.2, 5.2), (6.2, 7.2))
+        assert s.controllers.mpc.horizon == 10 and s.controllers.mpc.Qu == 1e-4
+        assert s.controllers.anisotropic.a == 0.25
+        assert math.isclose(s.duration, 9.0)
+    assert identical.controllers.mpc.Qy == 0.05 and not identical.controllers.mpc.preview
+    for name in ("h2", "hinf", "anisotropic"):
+        assert identical.controllers.entry(name).Qy == 0.05
+        assert identical.controllers.entry(name).Qu == 1e-4
+        assert best.controllers.entry(name).Qy == 0.7
+        assert best.controllers.entry(name).Qu == 5e-5
+    assert best.controllers.mpc_tuned.preview and best.baseline == "paper-identical"
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        ({"timing": {"Ts": 0.0}}, r"timing: Ts: must be a finite number > 0"),
+        ({"timing": {"Ts": 0.0105}}, r"whole multiple .* physics_step"),
+        ({"timing": {"TS": 0.01}}, r"timing.TS: unknown key \(did you mean 'Ts'\?\)"),
+        ({"noise": {"measurement_std": -1.0}}, r"noise: measurement_std: must be a finite number >= 0"),
+        ({"noise": {"windows": [[3.0, 2.0]]}}, r"noise: windows\[0\]: must be \[start, end\]"),
+        ({"noise": {"windows": [[2.0, 4.0], [3.0, 5.0]]}}, r"windows\[1\].*overlaps"),
+        ({"noise": {"windows": [[8.0, 12.0]]}}, r"noise.windows\[0\].*ends after the run"),
+        ({"noise": {"amplification": "ten"}}, r"noise.amplification: expected a number, got 'ten'"),
+        ({"controllers": {"mpc": {"horizon": 0}}}, r"controllers.mpc: .*horizon = 0: must be an integer >= 1"),
+        ({"controllers": {"mpc": {"Qy": -1.0}}}, r"controllers.mpc: .*Qy = -1.0: must be a finite scalar > 0"),
+        ({"controllers": {"mpc-tuned": {"q_y_min": 0.2, "q_y_max": 0.1}}}, r"q_y_min, q_y_max"),
+        ({"controllers": {"h2": {"Qu": 0.0}}}, r"controllers.h2: Qu: must be a finite number > 0"),
+        ({"controllers": {"anisotropic": {"a": -0.5}}}, r"controllers.anisotropic: a: must be a finite number >= 0"),
+        ({"controllers": {"lqr": {}}}, r"controllers.lqr: unknown key"),
+        ({"trajectory": {"radius": 0.4}}, r"trajectory: .*segment"),
+        ({"robot": {"crank_length": -0.2}}, r"robot: crank_length = -0.2: must lie in"),
+        ({"seed": "one"}, r"seed: expected an integer, got 'one'"),
+        ({"repeat": 0}, r"repeat: must be an integer >= 1"),
+    ],
+)
+def test_bad_scenarios_name_the_field(table, message):
+    with pytest.raises(ValueError, match=message):
+        scenario_from_dict({"name": "bad", **table}, "bad.toml")
+
+
+def test_unknown_name_and_bad_files(tmp_path):
+    with pytest.raises(ValueError, match=r"unknown scenario 'paper-identicl' \(did you mean 'paper-identical'\?\)"):
+        load_scenario("paper-identicl")
+    with pytest.raises(ValueError, match=r"does not exist"):
+        load_scenario(str(tmp_path / "missing.toml"))
+    broken = tmp_path / "broken.toml"
+    broken.write_text("[timing\nTs = 0.01\n")
+    with pytest.raises(ValueError, match=r"broken.toml: TOML syntax error"):
+        load_scenario(str(broken))
+    mine = tmp_path / "mine.toml"
+    mine.write_text("[noise]\nmeasurement_std = 1e-4\n")
+    scenario = load_scenario(str(mine))
+    assert scenario.name == "mine" and scenario.noise.measurement_std == 1e-4
