@@ -1,4 +1,4 @@
-"""MJCF of the Moving Slide generated from :class:`SlideParameters` (ROBOT.md modelling facts).
+"""MJCF of the Moving Slide generated from :class:`SlideParameters` (docs/robot.md modelling facts).
 
 Open tree + one site-based ``connect`` per chain (a body-based connect would take its anchor
 from qpos0). The platform carries slide-x, slide-y, hinge-z so that qpos[:3] = (x, y, psi);

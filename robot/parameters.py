@@ -1,6 +1,6 @@
 """The one parameter set of the Moving Slide: geometry and inertia of a 4-RRR pinwheel.
 
-The paper gives no geometry (ERRATA 12); the default is the mechanism of ``ROBOT.md`` with two
+The paper gives no geometry (ERRATA 12); the default is the mechanism of ``docs/robot.md`` with two
 values recalibrated: platform mass 2.514 -> 2.583 kg and yaw inertia 4.14e-3 -> 4.197e-3 kg m^2,
 chosen so that the model averaged along the default S (scenarios.trajectory) has the paper's
 mean |B| of the x, y rows and of the psi row (eq. 40 with the ERRATA 1 fix); every velocity-row
@@ -34,7 +34,7 @@ class LinkInertia:
 
 @dataclass(frozen=True)
 class SlideParameters:
-    """Geometry [m, deg] and inertia [kg, kg m^2] of the 4-RRR Moving Slide (ROBOT.md table)."""
+    """Geometry [m, deg] and inertia [kg, kg m^2] of the 4-RRR Moving Slide (docs/robot.md table)."""
 
     crank_length: float = 0.20          # L1, actuated link
     distal_length: float = 0.25         # L2, passive link from elbow to platform pin
@@ -45,8 +45,8 @@ class SlideParameters:
     crank_mass: float = 0.30            # uniform bar
     rotor_inertia: float = 2e-4         # drive rotor on the crank joint
     distal_mass: float = 0.20           # uniform bar
-    platform_mass: float = 2.583        # platform with spindle (ROBOT.md: 2.514, recalibrated)
-    platform_inertia: float = 4.197e-3  # yaw inertia about the centre (ROBOT.md: 4.14e-3)
+    platform_mass: float = 2.583        # platform with spindle (docs/robot.md: 2.514, recalibrated)
+    platform_inertia: float = 4.197e-3  # yaw inertia about the centre (docs/robot.md: 4.14e-3)
     min_margin: float = 0.2             # smallest singularity margin accepted as "in reach"
 
     def __post_init__(self) -> None:

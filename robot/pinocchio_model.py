@@ -1,5 +1,5 @@
 """Pinocchio model of the Moving Slide's open tree, built programmatically from
-:class:`SlideParameters` (the MJCF parser drops bodies and gravity, see ROBOT.md).
+:class:`SlideParameters` (the MJCF parser drops bodies and gravity, see docs/robot.md).
 
 Joint order and meaning equal the MJCF's and :mod:`robot.kinematics`'s: q = (x, y, psi,
 theta1_0, theta2_0, ..., theta1_3, theta2_3). The loops are closed in :mod:`robot.slide`.

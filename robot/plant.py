@@ -36,7 +36,7 @@ mujoco.set_mju_user_warning(_warning_to_stderr)
 class MujocoPlant:
     """MuJoCo model of ``slide`` stepped at ``timestep``; u is held for one ``control_period``.
 
-    ``integrator``: "implicitfast" (the MJCF's, ROBOT.md; without damping it is semi-implicit
+    ``integrator``: "implicitfast" (the MJCF's, docs/robot.md; without damping it is semi-implicit
     Euler, whose position response to u held over n substeps is (1 + 1/n) times the exact one,
     10 % at 10 substeps) or "rk4" (4x the cost, ~1e-9 m from the exact solution per period).
     """

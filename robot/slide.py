@@ -1,7 +1,7 @@
 """The Moving Slide's nominal model (section V-A): y'' = f(y, y') + g(y) u (eq. 36), its
 state-dependent linear form A(x) x = [y'; f] (after eq. 36) and the discrete model (eq. 37).
 
-Reduced platform-space model of the closed-loop tree (ROBOT.md): q(y) by inverse kinematics,
+Reduced platform-space model of the closed-loop tree (docs/robot.md): q(y) by inverse kinematics,
 q' = S(y) y', q'' = S y'' + sigma(y, y') with sigma = S' y' (the loops' second derivative),
 and, projecting M q'' + h(q, q') = B_act u + J_c' lambda onto the loops' velocity space,
 

@@ -190,7 +190,7 @@ def _build(method: str, n: int, mu: int, mw: int, mz: int) -> _Problem:
             # eq. (31) (D = 0, ERRATA 4): Psi <= eta I - Bw' Pi^{-1} Bw, i.e. (29)
             _sym(cp.bmat([[eta * np.eye(mw) - Psi, d["Bw"].T], [d["Bw"], Pi]])) >> 0,
             Psi >> 0,                                                            # eq. (33)
-            # (det Psi)^{1/m} >= t (THEORY.md conic form), Z lower triangular
+            # (det Psi)^{1/m} >= t (docs/theory.md conic form), Z lower triangular
             _sym(cp.bmat([[Psi, Zl], [Zl.T, cp.diag(cp.diag(Zl))]])) >> 0,
             t <= cp.geo_mean(cp.diag(Zl)),  # exact SOC tower for rational weights 1/m
         ]

@@ -1,4 +1,4 @@
-"""Norms of stable discrete-time LTI systems: H2, H-infinity, anisotropic (THEORY.md).
+"""Norms of stable discrete-time LTI systems: H2, H-infinity, anisotropic (docs/theory.md).
 
 Every function takes a :class:`StateSpace` ``F = (A, B, C, D)`` (x+ = A x + B w, z = C x + D w)
 and raises ``ValueError`` if it is not Schur-stable.
@@ -192,7 +192,7 @@ def hinf_norm(sys: StateSpace, rtol: float = 1e-10) -> tuple[float, float]:
 def _bounded_real_holds(sys: StateSpace, gamma: float) -> bool:
     """gamma > ||F||_inf iff the bounded-real DARE
     X = A'XA + C'C + (A'XB + C'D)(gamma^2 I - D'D - B'XB)^{-1}(B'XA + D'C) has a stabilising
-    solution with gamma^2 I - D'D - B'XB > 0 (discrete bounded real lemma). It is THEORY.md's
+    solution with gamma^2 I - D'D - B'XB > 0 (discrete bounded real lemma). It is docs/theory.md's
     Riccati equation at q = gamma^-2 (R = q X): a solvability test checked by its residual,
     independent of the Hamiltonian crossings used by hinf_norm."""
     if np.linalg.norm(sys.D, 2) >= gamma:
@@ -221,7 +221,7 @@ def hinf_norm_riccati(sys: StateSpace, rtol: float = 1e-10) -> float:
 class AnisotropicNorm:
     """||F||_a lies in ``interval`` = [value, upper]. ``resolved``: A(q) = a was solved (or
     the bracket is narrower than 1e-9 relative) and ``value`` is the norm. Otherwise double
-    precision cannot resolve q near 1 / ||F||_inf^2 for this a (THEORY.md): ``value`` is a
+    precision cannot resolve q near 1 / ||F||_inf^2 for this a (docs/theory.md): ``value`` is a
     lower bound and ``upper`` is N at the nearest q with A(q) >= a, or ||F||_inf."""
 
     value: float
@@ -238,7 +238,7 @@ class AnisotropicNorm:
 
 @dataclass(frozen=True)
 class _RiccatiPoint:
-    """THEORY.md quantities at one q: mean anisotropy A(q), norm N(q), L and Sigma."""
+    """docs/theory.md quantities at one q: mean anisotropy A(q), norm N(q), L and Sigma."""
 
     anisotropy: float
     norm: float
@@ -322,7 +322,7 @@ def _stein(A: np.ndarray, Q: np.ndarray) -> np.ndarray | None:
 
 
 def _riccati_point(sys: StateSpace, q: float) -> _RiccatiPoint | None:
-    """The anisotropic-norm Riccati equation of THEORY.md at q; None if q is out of reach.
+    """The anisotropic-norm Riccati equation of docs/theory.md at q; None if q is out of reach.
 
     R = A'RA + q C'C + L' Sigma^{-1} L, L = Sigma (B'RA + q D'C),
     Sigma = (I - B'RB - q D'D)^{-1}, P = (A + BL) P (A + BL)' + B Sigma B'.
@@ -366,7 +366,7 @@ def _riccati_point(sys: StateSpace, q: float) -> _RiccatiPoint | None:
     P = _stein(A + B @ L, B @ Sigma @ B.T)
     if P is None:
         return None
-    # tr(L P L' + Sigma) - m, computed without cancellation (THEORY.md)
+    # tr(L P L' + Sigma) - m, computed without cancellation (docs/theory.md)
     excess = float(np.sum((L @ P) * L) + np.sum(Sigma * M))
     trace = m + excess
     # A(q) = 1/2 [m ln(tr/m) + ln det(I - M)], both terms by log1p
@@ -394,7 +394,7 @@ class _Level:
 
 
 def _solve_level(sys: StateSpace, a: float, hinf: float) -> _Level:
-    """q* with A(q*) = a (THEORY.md).
+    """q* with A(q*) = a (docs/theory.md).
 
     Solved in u = ln s, s = -ln(1 - q ||F||_inf^2), where ln A is smooth with slope going
     from 2 (A ~ q^2 near 0) to 1 (A ~ s near the end): secant steps (first slope 2) kept in the
@@ -459,7 +459,7 @@ def _solve_level(sys: StateSpace, a: float, hinf: float) -> _Level:
 
 
 def anisotropic_norm(sys: StateSpace, a: float, hinf: float | None = None) -> AnisotropicNorm:
-    """||F||_a by the Riccati method (THEORY.md). ``hinf`` may pass a known ||F||_inf."""
+    """||F||_a by the Riccati method (docs/theory.md). ``hinf`` may pass a known ||F||_inf."""
     a = _check_level(a)
     sys.require_stable()
     if hinf is None:
@@ -476,7 +476,7 @@ def anisotropic_norm(sys: StateSpace, a: float, hinf: float | None = None) -> An
 
 def worst_case_filter(sys: StateSpace, a: float) -> StateSpace:
     """The shaping filter G = (A + BL, B Sigma^{1/2}, L, Sigma^{1/2}) of the worst-case input
-    at level a (THEORY.md): white noise through G has mean anisotropy a and attains ||F||_a."""
+    at level a (docs/theory.md): white noise through G has mean anisotropy a and attains ||F||_a."""
     a = _check_level(a)
     sys.require_stable()
     hinf = hinf_norm(sys)[0]
@@ -497,7 +497,7 @@ def worst_case_filter(sys: StateSpace, a: float) -> StateSpace:
 
 def mean_anisotropy(filt: StateSpace) -> float:
     """Mean anisotropy of the output of the stable shaping filter G driven by white noise:
-    A = -1/2 ln det(m Sigma_e / ||G||_2^2), Sigma_e the innovations covariance (THEORY.md)."""
+    A = -1/2 ln det(m Sigma_e / ||G||_2^2), Sigma_e the innovations covariance (docs/theory.md)."""
     filt.require_stable()
     m = filt.p
     total = h2_norm(filt) ** 2

@@ -1,4 +1,4 @@
-"""System norms against the properties of THEORY.md, on seeded random stable systems."""
+"""System norms against the properties of docs/theory.md, on seeded random stable systems."""
 
 from __future__ import annotations
 
