@@ -19,11 +19,13 @@ N_CHAINS = 4
 
 @dataclass(frozen=True)
 class LinkInertia:
-    """Planar rigid link: mass, centre of mass on the link's x axis, yaw inertia about the CoM."""
+    """Planar rigid link: mass, centre of mass (com on the link's x axis, com_y off it), yaw
+    inertia about the CoM."""
 
     mass: float
     com: float
     izz: float
+    com_y: float = 0.0
 
     @property
     def diag(self) -> tuple[float, float, float]:

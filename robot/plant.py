@@ -1,4 +1,9 @@
-"""MuJoCo simulation of the Moving Slide: the 'real robot' the controllers drive."""
+"""MuJoCo simulation of the Moving Slide: the 'real robot' the controllers drive.
+
+Its drives can saturate as real ones do: a torque limit is MuJoCo's ``ctrlrange`` (MuJoCo clamps
+the command), a torque-rate limit is applied here, once per control period (see
+:meth:`MujocoPlant.step`). The torque actually applied is :attr:`MujocoPlant.applied_torque`.
+"""
 
 from __future__ import annotations
 
@@ -8,13 +13,14 @@ import sys
 import mujoco
 import numpy as np
 
-from robot.kinematics import as_array
+from robot.kinematics import CRANKS, as_array
+from robot.mjcf import MJCF_INTEGRATORS, check_torque_limit
 from robot.parameters import N_CHAINS
 from robot.slide import MovingSlide
 
 
-INTEGRATORS = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-               "rk4": mujoco.mjtIntegrator.mjINT_RK4}
+INTEGRATORS = {name: getattr(mujoco.mjtIntegrator, f"mjINT_{spelling.upper()}")
+               for name, spelling in MJCF_INTEGRATORS.items()}
 
 
 _WARNED: set[str] = set()
@@ -38,13 +44,31 @@ class MujocoPlant:
 
     ``integrator``: "implicitfast" (the MJCF's, ROBOT.md; without damping it is semi-implicit
     Euler, whose position response to u held over n substeps is (1 + 1/n) times the exact one,
-    10 % at 10 substeps) or "rk4" (4x the cost, ~1e-9 m from the exact solution per period).
+    10 % at 10 substeps) or "rk4" (4x the cost, ~1e-9 m from the exact solution per period);
+    the MJCF states it. The robot simulated is ``slide``'s: with ``slide.differences`` the
+    mismatched one. ``torque_limit`` [N m] saturates each drive (``ctrlrange``),
+    ``torque_rate_limit`` [N m/s] bounds each drive's change from one period to the next.
+
+    Examples
+    --------
+    >>> from robot import MovingSlide, PlantDifferences
+    >>> plant = MujocoPlant(MovingSlide(differences=PlantDifferences(payload_mass=0.5)),
+    ...                     integrator="rk4", torque_limit=1.0)
+    >>> plant.step([3.0, 0.0, 0.0, -0.5])
+    >>> plant.applied_torque.tolist()
+    [1.0, 0.0, 0.0, -0.5]
     """
 
     def __init__(self, slide: MovingSlide, control_period: float = 0.01, timestep: float = 1e-3,
-                 integrator: str = "implicitfast") -> None:
+                 integrator: str = "implicitfast", torque_limit: float = math.inf,
+                 torque_rate_limit: float = math.inf) -> None:
         if integrator not in INTEGRATORS:
             raise ValueError(f"integrator = {integrator!r}: must be one of {sorted(INTEGRATORS)}")
+        self.torque_limit = check_torque_limit(torque_limit)
+        if not (isinstance(torque_rate_limit, (int, float)) and torque_rate_limit > 0.0
+                and not math.isnan(torque_rate_limit)):
+            raise ValueError(f"torque_rate_limit = {torque_rate_limit!r}: must lie in (0, inf] N m/s")
+        self.torque_rate_limit = float(torque_rate_limit)
         substeps = control_period / timestep
         if not (math.isfinite(substeps) and substeps >= 1 and abs(substeps - round(substeps)) < 1e-9):
             raise ValueError(f"control_period = {control_period!r} s must be a positive whole multiple "
@@ -52,8 +76,7 @@ class MujocoPlant:
         self.slide = slide
         self.control_period = control_period
         self.nstep = int(round(substeps))
-        self.model = mujoco.MjModel.from_xml_string(slide.mjcf(timestep))
-        self.model.opt.integrator = INTEGRATORS[integrator]
+        self.model = mujoco.MjModel.from_xml_string(slide.mjcf(timestep, integrator, self.torque_limit))
         # an unstable step must show as a non-finite state, not be silently reset to qpos0
         self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.data = mujoco.MjData(self.model)
@@ -82,6 +105,15 @@ class MujocoPlant:
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Copies of the platform pose y (3,) and velocity yd (3,)."""
         return self.data.qpos[:3].copy(), self.data.qvel[:3].copy()
+
+    def crank_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the 4 crank angles [rad] and rates [rad/s]: what the drives' encoders see."""
+        return self.data.qpos[CRANKS].copy(), self.data.qvel[CRANKS].copy()
+
+    @property
+    def applied_torque(self) -> np.ndarray:
+        """Drive torques (4,) [N m] MuJoCo applied over the last period, after the limits."""
+        return self.data.actuator_force.copy()
 
     def loop_violation(self) -> float:
         """Largest distance [m] between a distal link's tip and its platform pin, now."""

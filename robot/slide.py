@@ -20,6 +20,7 @@ import pinocchio as pin
 import scipy.linalg
 from scipy.linalg import lapack
 
+from robot.differences import NO_DIFFERENCES, PlantDifferences
 from robot.kinematics import CRANKS, NQ, Kinematics, as_array
 from robot.mjcf import build_mjcf
 from robot.parameters import SlideParameters
@@ -33,12 +34,20 @@ _INVERSE_FACTORIALS = tuple(1.0 / math.factorial(j) for j in range(45))      # 1
 
 
 class MovingSlide:
-    """Nominal (Pinocchio) model of the Moving Slide for one parameter set."""
+    """Nominal (Pinocchio) model of the Moving Slide for one parameter set.
 
-    def __init__(self, params: SlideParameters | None = None) -> None:
+    With ``differences`` it is the model of the mismatched robot (:mod:`robot.differences`):
+    the same geometry, the masses of the simulated robot (scaled, payload folded into the
+    platform). Its ``mjcf`` is then the simulated robot's. Damping and friction are not in
+    f, g (eq. 36); the sensing keys are :mod:`robot.sensing`'s.
+    """
+
+    def __init__(self, params: SlideParameters | None = None,
+                 differences: PlantDifferences = NO_DIFFERENCES) -> None:
         self.params = params if params is not None else SlideParameters()
+        self.differences = differences
         self.kinematics = Kinematics(self.params)
-        self.model = build_model(self.params)
+        self.model = build_model(self.params, differences)
         self.data = self.model.createData()
         self._zero_nv = np.zeros(NQ)
         self._work = np.zeros((NQ, 10))                # see _terms; the last four columns: B_act
@@ -137,9 +146,10 @@ class MovingSlide:
         """(4, 3, 2) or (N, 4, 3, 2) points [base, elbow, pin] per chain."""
         return self.kinematics.link_points(y)
 
-    def mjcf(self, timestep: float = 1e-3) -> str:
-        """MJCF of this robot (the simulated 'real robot')."""
-        return build_mjcf(self.params, timestep)
+    def mjcf(self, timestep: float = 1e-3, integrator: str = "implicitfast",
+             torque_limit: float = math.inf) -> str:
+        """MJCF of this robot (the simulated 'real robot'), see :func:`robot.mjcf.build_mjcf`."""
+        return build_mjcf(self.params, timestep, self.differences, integrator, torque_limit)
 
 
 def _check_ts(Ts: float) -> float:
