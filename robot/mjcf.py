@@ -109,6 +109,8 @@ def check_torque_limit(torque_limit: float) -> float:
 def _chain(params: SlideParameters, differences: PlantDifferences, i: int, theta1: float, theta2: float) -> str:
     l1, l2 = params.crank_length, params.distal_length
     crank = _attributes(damping=differences.joint_damping, frictionloss=differences.joint_friction)
+    if differences.joint_friction:      # as stiff as the loops: MuJoCo's default lets a held joint creep
+        crank += f' solreffriction="{SOLREF}" solimpfriction="{SOLIMP}"'
     elbow = _attributes(damping=differences.passive_damping)
     return f"""      <body name="crank{i}" pos="{_v(*params.base(i), 0)}" euler="0 0 {theta1!r}">
         <joint name="crank{i}" type="hinge" axis="0 0 1" ref="{theta1!r}"{crank}/>

@@ -92,11 +92,21 @@ class MujocoPlant:
         d.qpos[:] = self.slide.inverse_kinematics(as_array(y, "y", (3,)))
         d.qvel[:] = self.slide.joint_velocities(y, as_array(yd, "yd", (3,)))
         mujoco.mj_forward(self.model, d)
+        self._previous = np.zeros(N_CHAINS)            # the drives start without torque
 
     def step(self, u: np.ndarray, platform_wrench: np.ndarray | None = None) -> None:
         """Hold drive torques u (4,) [N m] and an optional external platform wrench
-        (Fx, Fy, Mz) [N, N, N m] (process disturbance, ERRATA 8) for one control period."""
-        self.data.ctrl[:] = as_array(u, "u", (4,))
+        (Fx, Fy, Mz) [N, N, N m] (process disturbance, ERRATA 8) for one control period.
+
+        The drives apply u limited first in rate, to within torque_rate_limit * control_period
+        of the previous period's applied torque (zero after ``reset``), then in size, by
+        MuJoCo's ctrlrange; the result is held over the period (:attr:`applied_torque`)."""
+        u = as_array(u, "u", (4,))
+        if self.torque_rate_limit != math.inf:
+            step = self.torque_rate_limit * self.control_period
+            u = np.clip(u, self._previous - step, self._previous + step)
+            self._previous = np.clip(u, -self.torque_limit, self.torque_limit)
+        self.data.ctrl[:] = u
         # the platform's joints are slide-x, slide-y, hinge-z: their generalised forces are the wrench
         self.data.qfrc_applied[:3] = 0.0 if platform_wrench is None else as_array(
             platform_wrench, "platform_wrench", (3,))
