@@ -9,9 +9,8 @@ the mismatched robot, :class:`robot.MovingSlide` with ``differences=``) only. Th
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
-from types import MappingProxyType
-from typing import Mapping
+from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -38,7 +37,8 @@ class PlantDifferences:
     [N m s/rad] on the passive elbow joints (the platform pins are loop closures, without a
     joint of their own). ``sensor_delay`` [whole control periods] and ``encoder_resolution``
     [rad, None: exact angles] are used by :mod:`robot.sensing`. ``randomise`` maps keys of
-    :data:`RANDOMISABLE` to relative spreads in [0, 1) that :meth:`randomised` draws.
+    :data:`RANDOMISABLE` to relative spreads in [0, 1) that :meth:`randomised` draws (a mapping
+    or (key, spread) pairs; kept as sorted pairs).
 
     Examples
     --------
@@ -57,7 +57,7 @@ class PlantDifferences:
     passive_damping: float = 0.0
     sensor_delay: int = 0
     encoder_resolution: float | None = None
-    randomise: Mapping[str, float] = field(default_factory=dict)
+    randomise: Mapping[str, float] | tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
         _require("payload_mass", self.payload_mass, -100.0, 100.0)
@@ -72,20 +72,23 @@ class PlantDifferences:
         for name in ("joint_damping", "joint_friction", "passive_damping"):
             _require(name, getattr(self, name), 0.0, 100.0)
         if isinstance(self.sensor_delay, bool) or not isinstance(self.sensor_delay, (int, np.integer)):
-            raise ValueError(f"sensor_delay = {self.sensor_delay!r}: must be a whole number of control "
+            raise ValueError(f"sensor_delay = {self.sensor_delay!r}: must be a whole number of control "  # noqa: TRY004
                              f"periods in [0, 100]")
         _require("sensor_delay", self.sensor_delay, 0, 100)
         if self.encoder_resolution is not None:
             _require("encoder_resolution", self.encoder_resolution, 0.0, 0.1, open_low=True)
-        for key, spread in dict(self.randomise).items():
+        try:
+            table = dict(self.randomise)
+        except (TypeError, ValueError):
+            raise ValueError(f"randomise = {self.randomise!r}: must be a table of key = spread") from None
+        for key, spread in table.items():
+            if isinstance(spread, bool) or not isinstance(spread, (int, float)):
+                raise ValueError(f"randomise.{key} = {spread!r}: must be a number in [0.0, 1.0)")  # noqa: TRY004
             if key not in RANDOMISABLE:
                 raise ValueError(f"randomise key {key!r}: must be one of {list(RANDOMISABLE)}")
             _require(f"randomise.{key}", spread, 0.0, 1.0, open_high=True)
-        object.__setattr__(self, "randomise", MappingProxyType(dict(sorted(dict(self.randomise).items()))))
-
-    def __hash__(self) -> int:
-        return hash(tuple((f.name, getattr(self, f.name) if f.name != "randomise"
-                           else tuple(self.randomise.items())) for f in dataclasses.fields(self)))
+        # stored as sorted (key, spread) pairs: hashable, picklable (runs go to worker processes)
+        object.__setattr__(self, "randomise", tuple(sorted((k, float(v)) for k, v in table.items())))
 
     @property
     def is_none(self) -> bool:
@@ -97,8 +100,8 @@ class PlantDifferences:
         keys in sorted order from ``rng`` (the caller's per-seed stream); ``randomise`` of the
         result is empty. A spread below 1 keeps each value's sign; a zero value stays zero."""
         drawn = {key: getattr(self, key) * (1.0 + spread * rng.uniform(-1.0, 1.0))
-                 for key, spread in self.randomise.items()}
-        return dataclasses.replace(self, randomise={}, **drawn)
+                 for key, spread in self.randomise}
+        return dataclasses.replace(self, randomise=(), **drawn)
 
     def scaled(self, params: SlideParameters) -> SlideParameters:
         """``params`` with every link's mass and inertia times ``mass_scale`` (the payload aside)."""

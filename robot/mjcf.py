@@ -16,9 +16,9 @@ With no differences, no limit and the default integrator the text is the nominal
 
 from __future__ import annotations
 
-import numpy as np
-
 import math
+
+import numpy as np
 
 from robot.differences import NO_DIFFERENCES, PlantDifferences
 from robot.kinematics import CRANKS, ELBOWS, Kinematics

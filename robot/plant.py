@@ -18,7 +18,6 @@ from robot.mjcf import MJCF_INTEGRATORS, check_torque_limit
 from robot.parameters import N_CHAINS
 from robot.slide import MovingSlide
 
-
 INTEGRATORS = {name: getattr(mujoco.mjtIntegrator, f"mjINT_{spelling.upper()}")
                for name, spelling in MJCF_INTEGRATORS.items()}
 

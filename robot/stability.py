@@ -10,7 +10,8 @@ not in that model (f, g of eq. 36 have neither), so only the inertial keys move 
 from __future__ import annotations
 
 import dataclasses
-from typing import Callable
+import itertools
+from collections.abc import Callable
 
 import numpy as np
 
@@ -103,7 +104,7 @@ def largest_stable(params: SlideParameters, Kx: np.ndarray, y: np.ndarray, yd: n
     if not (isinstance(steps, int) and steps >= 1):
         raise ValueError(f"steps = {steps!r}: must be a whole number >= 1")
     values = np.linspace(nominal, limit, steps + 1)
-    for previous, value in zip(values[:-1], values[1:]):
+    for previous, value in itertools.pairwise(values):
         if closed_loop_radius(MovingSlide(params, path(float(value))), Kx, y, yd, Ts) >= 1.0:
             return stability_boundary(params, Kx, y, yd, Ts, path, float(previous), float(value), tolerance)
     return None

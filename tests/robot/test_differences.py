@@ -2,6 +2,7 @@
 model of the mismatched robot is MuJoCo's mismatched robot (payload off-centre included)."""
 
 import dataclasses
+import pickle
 
 import mujoco
 import numpy as np
@@ -136,6 +137,8 @@ def test_torque_below_frictionloss_holds_the_robot_at_rest():
     ({"encoder_resolution": 0.0}, r"encoder_resolution = 0.0: must lie in \(0.0, 0.1\]"),
     ({"randomise": {"mass_scale": 1.0}}, r"randomise.mass_scale = 1.0: must lie in \[0.0, 1.0\)"),
     ({"randomise": {"sensor_delay": 0.1}}, r"randomise key 'sensor_delay': must be one of"),
+    ({"randomise": {"mass_scale": "5 %"}}, r"randomise.mass_scale = '5 %': must be a number in \[0.0, 1.0\)"),
+    ({"randomise": 0.2}, r"randomise = 0.2: must be a table of key = spread"),
 ])
 def test_bad_differences_are_rejected(changes, message):
     with pytest.raises(ValueError, match=message):
@@ -164,3 +167,5 @@ def test_randomised_draws_within_spreads_and_reproducibly():
     assert all(not x.randomise for x in draws)
     assert d.randomised(np.random.default_rng(4)) == d.randomised(np.random.default_rng(4))
     assert draws[0].payload_offset == d.payload_offset and draws[0].sensor_delay == d.sensor_delay
+    assert pickle.loads(pickle.dumps(d)) == d and hash(d) == hash(PlantDifferences(**{
+        **{f.name: getattr(d, f.name) for f in dataclasses.fields(d)}, "randomise": dict(d.randomise)}))

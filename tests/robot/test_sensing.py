@@ -4,8 +4,14 @@ import numpy as np
 import pytest
 
 from robot import MujocoPlant
-from robot.sensing import (DelayLine, Sensing, crank_angles, crank_jacobian, forward_kinematics,
-                           quantise)
+from robot.sensing import (
+    DelayLine,
+    Sensing,
+    crank_angles,
+    crank_jacobian,
+    forward_kinematics,
+    quantise,
+)
 
 RESOLUTION = 2 * np.pi / 2**14          # a 14-bit encoder
 
