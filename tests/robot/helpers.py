@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
+import pinocchio as pin
 
 
 def semi_implicit_euler(slide, y, yd, u, period, h):
@@ -35,3 +37,22 @@ def computed_torque(slide, y, yd, r, rd, rdd, kp=400.0, kd=40.0):
     """Realistic drive torques: u = g^+ (r'' + Kd (r' - y') + Kp (r - y) - f), g^+ minimum-norm."""
     f, g = slide.dynamics(y, yd)
     return np.linalg.pinv(g) @ (rdd + kd * (rd - yd) + kp * (r - y) - f)
+
+
+def joint_space_errors(slide, plant, states, seed):
+    """Largest |M_pinocchio - M_mujoco| and |bias_pinocchio - qfrc_bias| over the poses of
+    ``states`` with random joint velocities (the open tree, loops not closed)."""
+    m, d = plant.model, plant.data
+    rng = np.random.default_rng(seed)
+    worst_mass = worst_bias = 0.0
+    for y, _ in states:
+        q, v = slide.inverse_kinematics(y), rng.normal(size=m.nv)
+        d.qpos[:], d.qvel[:] = q, v
+        mujoco.mj_forward(m, d)
+        full = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, full)
+        mass = pin.crba(slide.model, slide.data, q)
+        worst_mass = max(worst_mass, np.abs(np.triu(mass) + np.triu(mass, 1).T - full).max())
+        bias = pin.rnea(slide.model, slide.data, q, v, np.zeros(m.nv))
+        worst_bias = max(worst_bias, np.abs(bias - d.qfrc_bias).max())
+    return worst_mass, worst_bias

@@ -6,8 +6,8 @@ import pickle
 
 import mujoco
 import numpy as np
-import pinocchio as pin
 import pytest
+from helpers import joint_space_errors
 
 from robot import MovingSlide, MujocoPlant, PlantDifferences, SlideParameters
 from robot.kinematics import CRANKS, ELBOWS
@@ -29,20 +29,9 @@ def _qacc(plant, y, yd, u):
 def test_mismatched_model_has_mujocos_mass_matrix_and_bias(differences, random_states):
     slide = MovingSlide(differences=differences)
     plant = MujocoPlant(slide)
-    m, d = plant.model, plant.data
+    m = plant.model
     assert ("payload" in [m.body(i).name for i in range(m.nbody)]) == differences.payload_is_body
-    rng = np.random.default_rng(2)
-    worst_mass = worst_bias = 0.0
-    for y, _ in random_states[:20]:
-        q, v = slide.inverse_kinematics(y), rng.normal(size=m.nv)
-        d.qpos[:], d.qvel[:] = q, v
-        mujoco.mj_forward(m, d)
-        full = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, d, full)
-        mass = pin.crba(slide.model, slide.data, q)
-        worst_mass = max(worst_mass, np.abs(np.triu(mass) + np.triu(mass, 1).T - full).max())
-        worst_bias = max(worst_bias, np.abs(pin.rnea(slide.model, slide.data, q, v, np.zeros(m.nv))
-                                            - d.qfrc_bias).max())
+    worst_mass, worst_bias = joint_space_errors(slide, plant, random_states[:20], seed=2)
     assert worst_mass <= 1e-13
     assert worst_bias <= 1e-13
 

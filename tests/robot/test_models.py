@@ -2,8 +2,8 @@
 
 import mujoco
 import numpy as np
-import pinocchio as pin
 import pytest
+from helpers import joint_space_errors
 
 from robot import MovingSlide, SlideParameters
 
@@ -33,20 +33,7 @@ def test_qpos0_is_the_assembled_home_pose(slide, plant):
 
 
 def test_mass_matrix_and_bias_agree_with_mujoco(slide, plant, random_states):
-    m, d = plant.model, plant.data
-    worst_mass, worst_bias = 0.0, 0.0
-    rng = np.random.default_rng(11)
-    for y, _ in random_states[:20]:
-        q = slide.inverse_kinematics(y)
-        v = rng.normal(size=m.nv)
-        d.qpos[:], d.qvel[:] = q, v
-        mujoco.mj_forward(m, d)
-        full = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, d, full)
-        mass = pin.crba(slide.model, slide.data, q)
-        worst_mass = max(worst_mass, np.abs(np.triu(mass) + np.triu(mass, 1).T - full).max())
-        bias = pin.rnea(slide.model, slide.data, q, v, np.zeros(m.nv))
-        worst_bias = max(worst_bias, np.abs(bias - d.qfrc_bias).max())
+    worst_mass, worst_bias = joint_space_errors(slide, plant, random_states[:20], seed=11)
     assert worst_mass <= 1e-13
     assert worst_bias <= 1e-13
 
