@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from scenarios.output.recording import write_recording
-from scenarios.simulation.runlog import RunLog
+from scenarios.simulation.runlog import DISTURBANCE_LABELS, RunLog
 
 TS = 0.01
 NOISE_WINDOWS = ((2.2, 3.2), (4.2, 5.2), (6.2, 7.2))
@@ -36,7 +36,11 @@ def synthetic_run(steps: int = 900, seed: int = 0, status: str = "completed") ->
         yd=rng.standard_normal((steps, 3)), measured=rng.standard_normal((steps, 6)),
         u=rng.standard_normal((steps, 4)), noise_std=noise_std, loop_violation=1e-9 * rng.random(steps),
         marks=MARKS, noise_windows=NOISE_WINDOWS, status=status, wall_s=1.0,
-        extras={"q_y": 0.05 + 0.01 * rng.random(steps)},
+        extras={"q_y_x": 0.05 + 0.01 * rng.random(steps), "q_y_y": 0.05 + 0.01 * rng.random(steps),
+                "prediction_error_std": 1e-4 * rng.random(steps)},
+        disturbances={"measurement": noise_std[:, None] * rng.standard_normal((steps, 6)),
+                      "wrench": 0.1 * rng.standard_normal((steps, 3))},
+        disturbance_labels=DISTURBANCE_LABELS,
     )
     bases = np.array([[-0.3, -0.3], [0.3, -0.3], [0.3, 0.3], [-0.3, 0.3]])
     pins = y[:, None, :2] + 0.05 * bases[None] / 0.3

@@ -1,12 +1,25 @@
 """A Fig.-3-style figure of a comparison: errors of x, y, psi and each controller's torques
-over time, the noise windows shaded and the segment changes marked (matplotlib, optional)."""
+over time, the noise windows shaded and the segment changes marked (matplotlib, optional).
+
+Colours are Okabe & Ito's colour-blind-safe palette: the controllers take five of its
+colours, the drives u1-u4 the others (black, blue, grey, yellow-brown) with a line style each,
+so no colour means both a controller and a drive. Lines that overlap stay visible: each
+controller has its own dash pattern, and the lines are drawn widest first, half transparent.
+The title states the settings the runs were made with (:func:`title_settings`).
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from scenarios.definition.settings import Scenario
+from scenarios.output.run_settings import title_settings
 from scenarios.simulation.runlog import RunLog
+
+CONTROLLER_COLOURS = ("#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7")  # Okabe-Ito
+CONTROLLER_DASHES = ((), (6, 2), (3, 1.5), (8, 2, 2, 2), (1.5, 1.5))
+DRIVE_COLOURS = ("#000000", "#0072B2", "#7F7F7F", "#B8A700")  # Okabe-Ito black, blue; grey; dark yellow
+DRIVE_STYLES = ("-", "--", "-.", ":")
 
 
 def _pyplot():
@@ -31,31 +44,37 @@ def check_figure_path(path: Path) -> None:
         raise ValueError(f"--figure {str(path)!r}: folder {str(folder)!r} does not exist")
 
 
-def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog]) -> None:
+def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog], seed: int) -> None:
+    """Write the figure of ``logs`` (one per controller, in order) to ``path``."""
     plt = _pyplot()
     names = list(logs)
     fig, axes = plt.subplots(3 + len(names), 1, figsize=(9, 2.0 * (3 + len(names))), sharex=True)
     scale = (("x error [mm]", 1e3), ("y error [mm]", 1e3), ("psi error [mrad]", 1e3))
+    widths = [2.0 - 1.2 * j / max(1, len(names) - 1) for j in range(len(names))]  # widest first
     for i, (label, factor) in enumerate(scale):
-        for name in names:
-            axes[i].plot(logs[name].t, logs[name].error[:, i] * factor, lw=0.8, label=name)
+        for j, name in enumerate(names):
+            axes[i].plot(logs[name].t, logs[name].error[:, i] * factor, lw=widths[j], label=name,
+                         color=CONTROLLER_COLOURS[j % len(CONTROLLER_COLOURS)], alpha=0.75,
+                         dashes=CONTROLLER_DASHES[j % len(CONTROLLER_DASHES)], zorder=2 + j)
         axes[i].set_ylabel(label)
-    axes[0].legend(ncol=len(names), fontsize=7, loc="upper left")
+    axes[0].legend(ncol=len(names), fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.02),
+                   frameon=False)  # above the axes: it covers no data
     for j, name in enumerate(names):
         ax = axes[3 + j]
         for d in range(4):
-            ax.plot(logs[name].t, logs[name].u[:, d], lw=0.7, label=f"u{d + 1}")
+            ax.plot(logs[name].t, logs[name].u[:, d], lw=0.8, label=f"u{d + 1}", color=DRIVE_COLOURS[d],
+                    ls=DRIVE_STYLES[d], alpha=0.85)
         ax.set_ylabel(f"{name}\ntorque [N m]")
-    axes[3].legend(ncol=4, fontsize=7, loc="upper left")
+    axes[3].legend(ncol=4, fontsize=7, loc="lower right", bbox_to_anchor=(1.0, 1.02), frameon=False)
     first = next(iter(logs.values()))
     for ax in axes:
-        for start, end in scenario.noise.windows:
-            ax.axvspan(start, end, color="0.85", zorder=0)
+        for start, end in first.noise_windows:
+            ax.axvspan(start, end, color="0.9", zorder=0)
         for mark, _ in first.marks:
             ax.axvline(mark, color="0.5", lw=0.5, ls=":")
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle(f"{scenario.name}: {scenario.description}", fontsize=9)
+    fig.suptitle(title_settings(scenario, tuple(names), seed), fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)

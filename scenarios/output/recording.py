@@ -1,39 +1,62 @@
 """The Rerun recording of one run: an ``.rrd`` holding the time series of a :class:`RunLog`,
-the robot drawn in the plane, and an embedded blueprint laid out like the paper's Fig. 3.
+the robot drawn in the plane, a zoomed view that follows the platform, and an embedded
+blueprint laid out like the paper's Fig. 3.
 
-Timelines: ``time`` (duration, seconds, ``log.t``) and ``step`` (sequence, k). Entity
-hierarchy (paths written without the leading ``/``):
+Timelines: ``time`` (duration, seconds, ``log.t``) and ``step`` (sequence, k). Errors and
+poses are logged in mm and mrad (velocities in mm/s, mrad/s): the units are in the panel
+names. Entity hierarchy (paths written without the leading ``/``):
 
-=============================  ===========================================================
-``meta/run``                   static TextDocument: scenario, controller, seed, status, ...
-``pose/reference/{x,y,psi}``   Scalars, reference pose r_k, one row per step
-``pose/actual/{x,y,psi}``      Scalars, true platform pose y_k
-``error/{x,y,psi}``            Scalars, tracking error y_k - r_k
-``torque/{u1,u2,u3,u4}``       Scalars, drive torques [N m]
-``noise/std``                  Scalars, standard deviation of the active noise
-``loop/violation``             Scalars, loop-closure violation [m]
-``extras/<name>``              Scalars, one entity per ``log.extras`` entry (e.g. ``q_y``)
-``robot/platform/actual``      Points2D, platform centre per step
-``robot/platform/reference``   Points2D, reference position per step
-``robot/platform/outline``     LineStrips2D, closed strip through the 4 pins per step
-``robot/chains``               LineStrips2D, 4 strips [base, elbow, pin] per step
-``robot/reference_path``       static LineStrips2D of the reference path
-``robot/travelled_path``       static LineStrips2D of ``log.y[:, :2]`` (the whole run)
-``events/marks``               TextLog at each segment mark
-``events/noise_windows``       TextLog at the start and the end of each noise window
-=============================  ===========================================================
+===================================  =====================================================
+``meta/run``                         static TextDocument: run, settings, final metrics
+``pose/reference/{x,y,psi}``         Scalars, reference pose r_k [mm, mm, mrad]
+``pose/actual/{x,y,psi}``            Scalars, true platform pose y_k [mm, mm, mrad]
+``pose/measured/{x,y,psi}``          Scalars, the pose the controller saw (with noise)
+``velocity/{actual,measured}/{x,y,psi}``  Scalars, platform velocity [mm/s, mrad/s]
+``error/{x,y,psi}``                  Scalars, tracking error y_k - r_k [mm, mm, mrad]
+``torque/{u1,u2,u3,u4}``             Scalars, drive torques [N m]
+``disturbance/<stream>/<channel>``   Scalars, each active disturbance stream on its own, in
+                                     its own units (m -> mm, rad -> mrad)
+``loop/violation``                   Scalars, loop-closure violation [m]
+``extras/<name>``                    Scalars, one entity per ``log.extras`` entry (e.g. ``q_y_x``)
+``robot/platform/{actual,reference}``  Points2D, platform centre / reference position per step
+``robot/platform/outline``           LineStrips2D, closed strip through the 4 pins per step
+``robot/chains``                     LineStrips2D, 4 strips [base, elbow, pin] per step
+``robot/error``                      Arrows2D, the error vector magnified ``magnification`` times
+``robot/reference_path``             static LineStrips2D of the reference path
+``robot/travelled_path``             static LineStrips2D of ``log.y[:, :2]`` (the whole run)
+``zoom/frame``                       Transform3D per step: the reference point to the view's
+                                     centre, metres to millimetres
+``zoom/frame/reference_path``        static LineStrips2D, the reference path
+``zoom/frame/travelled``             LineStrips2D per step, the segment y_{k-1} -> y_k (the
+                                     zoom view shows them up to the time cursor)
+``zoom/centre``                      static Points2D, the current reference point
+``events/marks``                     TextLog at each segment mark
+``events/noise_windows``             TextLog at the start and the end of each noise window
+===================================  =====================================================
 
 ``robot`` carries a static y-flip transform (the Rerun 2D view draws +y downwards); the
 logged coordinates themselves are the robot's. A zero-row RunLog (a run stopped before its
 first step) is recorded too: the file then holds only the static parts, the events and the
 blueprint. :func:`expected_rows` says which entities a file must hold and with how many rows;
 :func:`read_recording_summary` reads that back.
+
+Long runs: beyond ``MAX_ROWS`` steps every scalar series is decimated to the minimum and
+the maximum of each bucket of steps (so the torques' peaks survive) and the robot drawing to
+every n-th step, which bounds a file at about ``MAX_ROWS`` rows per entity
+(``benchmarks/recording.py`` measures the size per simulated minute).
+
+Each recording has an application id of its own (``moving-slide-<scenario>-<controller>-
+seed<n>``): the viewer keeps one blueprint per application id, so two recordings open
+together each keep their own panels.
 """
 
 from __future__ import annotations
 
+import math
+import re
 import shutil
 import uuid
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TypedDict
 
@@ -43,36 +66,60 @@ import rerun as rr
 import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
+from scenarios.evaluation.metrics import RunMetrics
 from scenarios.simulation.runlog import RunLog
 
 APPLICATION_ID = "moving-slide"
 TIME = "time"
 STEP = "step"
+MAX_ROWS = 20_000  # rows per entity before decimation: 200 s at Ts = 10 ms
 
 AXES = ("x", "y", "psi")
 DRIVES = ("u1", "u2", "u3", "u4")
+AXIS_UNITS = {"x": "mm", "y": "mm", "psi": "mrad"}
+RATE_UNITS = {"x": "mm/s", "y": "mm/s", "psi": "mrad/s"}
+MILLI = 1e3  # m -> mm, rad -> mrad
 META = "meta/run"
 SCALAR_SERIES: tuple[str, ...] = (
     *(f"pose/reference/{a}" for a in AXES),
     *(f"pose/actual/{a}" for a in AXES),
+    *(f"pose/measured/{a}" for a in AXES),
+    *(f"velocity/actual/{a}" for a in AXES),
+    *(f"velocity/measured/{a}" for a in AXES),
     *(f"error/{a}" for a in AXES),
     *(f"torque/{u}" for u in DRIVES),
-    "noise/std",
     "loop/violation",
 )
 EXTRAS = "extras"
+DISTURBANCE = "disturbance"
 ROBOT = "robot"
 PLATFORM_ACTUAL = "robot/platform/actual"
 PLATFORM_REFERENCE = "robot/platform/reference"
 PLATFORM_OUTLINE = "robot/platform/outline"
 CHAINS = "robot/chains"
+ERROR_ARROW = "robot/error"
 REFERENCE_PATH = "robot/reference_path"
 TRAVELLED_PATH = "robot/travelled_path"
+ZOOM = "zoom"
+ZOOM_FRAME = "zoom/frame"
+ZOOM_REFERENCE = "zoom/frame/reference_path"
+ZOOM_TRAVELLED = "zoom/frame/travelled"
+ZOOM_CENTRE = "zoom/centre"
 MARKS = "events/marks"
 NOISE_WINDOWS = "events/noise_windows"
 
-_CHAIN_COLORS = np.array([[230, 85, 13], [49, 130, 189], [49, 163, 84], [117, 107, 177]], dtype=np.uint8)
+# Okabe & Ito's colour-blind-safe palette (https://jfly.uni-koeln.de/color/)
+OKABE_ITO = {"black": (0, 0, 0), "orange": (230, 159, 0), "sky blue": (86, 180, 233),
+             "bluish green": (0, 158, 115), "yellow": (240, 228, 66), "blue": (0, 114, 178),
+             "vermillion": (213, 94, 0), "reddish purple": (204, 121, 167)}
+REFERENCE_COLOR = OKABE_ITO["black"]
+ACTUAL_COLOR = OKABE_ITO["vermillion"]
+MEASURED_COLOR = OKABE_ITO["sky blue"]
+DRIVE_COLORS = tuple(OKABE_ITO[c] for c in ("orange", "bluish green", "blue", "reddish purple"))
 _THIN = rr.components.Radius.ui_points(1.5)
+_UNIT = re.compile(r"^(?P<channel>.*?)\s*\[(?P<unit>[^]]*)\]$")
+_MILLI_UNITS = {"m": "mm", "rad": "mrad", "m/s": "mm/s", "rad/s": "mrad/s"}
+_UNIT_GROUP = {"mm": "pose", "mrad": "pose", "mm/s": "velocity", "mrad/s": "velocity"}
 
 
 class RecordingSummary(TypedDict):
@@ -81,6 +128,12 @@ class RecordingSummary(TypedDict):
     has_blueprint: bool       # a blueprint store with a viewport is embedded
     complete: bool            # the footer (chunk manifest) was written: the stream was closed
     recording_id: str
+    application_id: str
+
+
+def application_id(log: RunLog) -> str:
+    """The run's own application id: the viewer keeps one blueprint per application id."""
+    return re.sub(r"[^A-Za-z0-9_-]", "_", f"{APPLICATION_ID}-{log.scenario}-{log.controller}-seed{log.seed}")
 
 
 def extras_path(name: str) -> str:
@@ -88,16 +141,112 @@ def extras_path(name: str) -> str:
     return f"{EXTRAS}/{name}"
 
 
+class Channel(TypedDict):
+    entity: str
+    label: str    # legend name with its unit
+    group: str    # the panel it goes into
+    scale: float  # logged value = scale * RunLog value
+
+
+def disturbance_channels(log: RunLog) -> list[Channel]:
+    """Every channel of every disturbance stream, with its entity, unit and panel: one panel
+    per stream and unit family (a stream mixing positions and velocities gets two)."""
+    channels = []
+    for stream, values in log.disturbances.items():
+        labels = log.disturbance_labels.get(stream, ())
+        for i in range(np.shape(values)[1]):
+            match = _UNIT.match(labels[i]) if i < len(labels) else None
+            name, unit = (match["channel"], match["unit"]) if match else (f"{i}", "")
+            shown = _MILLI_UNITS.get(unit, unit)
+            group = _UNIT_GROUP.get(shown, "")
+            channels.append(Channel(
+                entity=f"{DISTURBANCE}/{stream}/{name}", label=f"{name} [{shown}]" if shown else name,
+                group=f"{stream} {group}".strip(), scale=MILLI if shown != unit else 1.0))
+    return channels
+
+
+def extras_groups(names: list[str]) -> dict[str, list[str]]:
+    """Extras sharing a prefix before their last ``_`` (``q_y_x``, ``q_y_y``, ``q_y_psi``)
+    share a panel; any other gets its own (``prediction_error_std``): one y axis each."""
+    prefix = {name: name.rsplit("_", 1)[0] for name in names}
+    groups: dict[str, list[str]] = {}
+    for name in names:
+        shared = sum(p == prefix[name] for p in prefix.values()) > 1
+        groups.setdefault(prefix[name] if shared else name, []).append(name)
+    return groups
+
+
+def decimation(steps: int) -> int:
+    """Steps per bucket: 1 up to ``MAX_ROWS`` steps, else the bucket giving <= MAX_ROWS rows
+    (a bucket keeps two rows: its minimum and its maximum)."""
+    return 1 if steps <= MAX_ROWS else math.ceil(2 * steps / MAX_ROWS)
+
+
+def peak_rows(values: np.ndarray, bucket: int) -> np.ndarray:
+    """Row indices keeping the minimum and the maximum of each bucket of ``bucket`` rows, in
+    time order (all rows when ``bucket`` is 1); NaN rows are never chosen over numbers."""
+    n = values.shape[0]
+    if bucket <= 1:
+        return np.arange(n)
+    padded = np.full(math.ceil(n / bucket) * bucket, np.nan)
+    padded[:n] = values
+    blocks = padded.reshape(-1, bucket)
+    starts = np.arange(blocks.shape[0]) * bucket
+    finite = ~np.isnan(blocks)
+    low = np.where(finite, blocks, np.inf).argmin(axis=1)
+    high = np.where(finite, blocks, -np.inf).argmax(axis=1)
+    rows = np.unique(np.concatenate([starts + low, starts + high]))
+    return rows[rows < n]
+
+
+def frame_rows(steps: int) -> np.ndarray:
+    """The steps the robot is drawn at: every one, or every n-th beyond ``MAX_ROWS`` (and the last)."""
+    stride = max(1, math.ceil(steps / MAX_ROWS))
+    rows = np.arange(0, steps, stride)
+    return rows if not steps or rows[-1] == steps - 1 else np.append(rows, steps - 1)
+
+
+def _scalar_columns(log: RunLog) -> dict[str, np.ndarray]:
+    """Entity -> the values (N,) logged there, in the units of the panel names."""
+    state = np.concatenate([log.y, log.yd], axis=1)
+    columns: dict[str, np.ndarray] = {}
+    for i, a in enumerate(AXES):
+        columns[f"pose/reference/{a}"] = MILLI * log.reference[:, i]
+        columns[f"pose/actual/{a}"] = MILLI * log.y[:, i]
+        columns[f"pose/measured/{a}"] = MILLI * log.measured[:, i]
+        columns[f"velocity/actual/{a}"] = MILLI * state[:, 3 + i]
+        columns[f"velocity/measured/{a}"] = MILLI * log.measured[:, 3 + i]
+        columns[f"error/{a}"] = MILLI * log.error[:, i]
+    for d, u in enumerate(DRIVES):
+        columns[f"torque/{u}"] = log.u[:, d]
+    columns["loop/violation"] = log.loop_violation
+    for name, values in log.extras.items():
+        values = np.asarray(values, dtype=np.float64)
+        if values.ndim == 1:
+            columns[extras_path(name)] = values
+        else:
+            columns |= {f"{extras_path(name)}/{i}": values[:, i] for i in range(values.shape[1])}
+    stacked = {stream: np.asarray(v, dtype=np.float64) for stream, v in log.disturbances.items()}
+    flat = [column for v in stacked.values() for column in v.T]
+    for channel, values in zip(disturbance_channels(log), flat, strict=True):
+        columns[channel["entity"]] = channel["scale"] * values
+    return columns
+
+
 def expected_rows(log: RunLog, *, with_links: bool, with_reference_path: bool) -> dict[str, int]:
     """Every entity :func:`write_recording` writes for ``log``, with its number of temporal rows."""
-    rows = {META: 0, ROBOT: 0}
+    rows = {META: 0, ROBOT: 0, ZOOM_CENTRE: 0}
     if with_reference_path:
         rows[REFERENCE_PATH] = 0
+        rows[ZOOM_REFERENCE] = 0
     if log.steps:
-        per_step = [*SCALAR_SERIES, *map(extras_path, log.extras), PLATFORM_ACTUAL, PLATFORM_REFERENCE]
+        bucket = decimation(log.steps)
+        rows |= {entity: peak_rows(values, bucket).size for entity, values in _scalar_columns(log).items()}
+        frames = frame_rows(log.steps).size
+        per_frame = [PLATFORM_ACTUAL, PLATFORM_REFERENCE, ERROR_ARROW, ZOOM_FRAME, ZOOM_TRAVELLED]
         if with_links:
-            per_step += [CHAINS, PLATFORM_OUTLINE]
-        rows |= dict.fromkeys(per_step, log.steps) | {TRAVELLED_PATH: 0}
+            per_frame += [CHAINS, PLATFORM_OUTLINE]
+        rows |= dict.fromkeys(per_frame, frames) | {TRAVELLED_PATH: 0}
     if log.marks:
         rows[MARKS] = len(log.marks)
     if log.noise_windows:
@@ -110,12 +259,15 @@ def _check(log: RunLog, link_points: np.ndarray | None, reference_path: np.ndarr
     n = log.steps
     shapes = {
         "t": (log.t, (n,)), "reference": (log.reference, (n, 3)), "y": (log.y, (n, 3)),
-        "u": (log.u, (n, 4)), "noise_std": (log.noise_std, (n,)),
-        "loop_violation": (log.loop_violation, (n,)),
+        "yd": (log.yd, (n, 3)), "measured": (log.measured, (n, 6)),
+        "u": (log.u, (n, 4)), "loop_violation": (log.loop_violation, (n,)),
     }
     for name, (array, shape) in shapes.items():
         if np.shape(array) != shape:
             raise ValueError(f"RunLog.{name} has shape {np.shape(array)}, expected {shape} (steps={n})")
+    for name, array in log.disturbances.items():
+        if np.ndim(array) != 2 or np.shape(array)[0] != n:
+            raise ValueError(f"RunLog.disturbances[{name!r}] has shape {np.shape(array)}, expected ({n}, k)")
     for name, array in log.extras.items():
         if np.ndim(array) not in (1, 2) or np.shape(array)[0] != n:
             raise ValueError(f"RunLog.extras[{name!r}] has shape {np.shape(array)}, expected ({n},) or ({n}, k)")
@@ -135,45 +287,178 @@ def robot_bounds(link_points: np.ndarray | None) -> rrb.VisualBounds2D | None:
     return rrb.VisualBounds2D(x_range=[low[0] - pad, high[0] + pad], y_range=[-high[1] - pad, -low[1] + pad])
 
 
-def blueprint(with_extras: bool, bounds: rrb.VisualBounds2D | None = None) -> rrb.Blueprint:
-    """Robot plane on the left; on the right the Fig. 3 panels (errors, torques, noise) and a
-    tab with the pose against its reference and the diagnostics."""
-    fig3 = rrb.Vertical(
-        *(rrb.TimeSeriesView(name=f"error {a}", origin=f"/error/{a}") for a in AXES),
-        rrb.TimeSeriesView(name="torques u1-u4 [N m]", origin="/torque"),
-        rrb.TimeSeriesView(name="noise std", origin="/noise"),
-        name="Fig. 3",
-    )
-    diagnostics = rrb.Vertical(
-        *(rrb.TimeSeriesView(name=f"pose {a}", contents=[f"/pose/reference/{a}", f"/pose/actual/{a}"]) for a in AXES),
-        rrb.TimeSeriesView(name="loop-closure violation [m]", origin="/loop"),
-        *([rrb.TimeSeriesView(name="extras", origin=f"/{EXTRAS}")] if with_extras else []),
-        name="pose & diagnostics",
-    )
+def magnification(log: RunLog) -> float:
+    """The error vector's magnification in the robot view: the largest of 1, 2, 5, 10, 20, ...
+    that draws the largest position error at most 30 mm long (1 for a run without error)."""
+    largest = float(np.max(np.hypot(*log.error[:, :2].T), initial=0.0)) if log.steps else 0.0
+    if not math.isfinite(largest) or largest <= 0.0:
+        return 1.0
+    limit = 0.03 / largest
+    options = [m * 10.0**e for e in range(7) for m in (1, 2, 5)]
+    return max([m for m in options if m <= limit], default=1.0)
+
+
+def zoom_half_width(log: RunLog) -> float:
+    """Half width [mm] of the zoom view: 1.5 times the largest position error, at least 0.5 mm."""
+    largest = float(np.nanmax(np.hypot(*log.error[:, :2].T), initial=0.0)) if log.steps else 0.0
+    return max(0.5, 1.5 * MILLI * largest) if math.isfinite(largest) else 0.5
+
+
+class Panel(TypedDict):
+    tab: str
+    name: str              # the panel's title, with its units and its colours
+    series: dict[str, tuple[int, int, int]]  # entity -> colour
+
+
+def _colour_names(series: Mapping[str, tuple[int, int, int]], labels: Mapping[str, str]) -> str:
+    by_colour = {rgb: name for name, rgb in OKABE_ITO.items()}
+    return ", ".join(f"{labels[e]} {by_colour[rgb]}" for e, rgb in series.items())
+
+
+def panels(log: RunLog, columns: Mapping[str, np.ndarray]) -> list[Panel]:
+    """Every time-series panel of the blueprint, by tab, with the colour of each series: the
+    palette is Okabe-Ito's (reference black, actual vermillion, measured sky blue, the drives
+    orange, bluish green, blue, reddish purple). No panel shows a legend (it would cover the
+    data): a panel of several series names their colours in its title."""
+    role = {"reference": REFERENCE_COLOR, "actual": ACTUAL_COLOR, "measured": MEASURED_COLOR}
+    cycle = (*DRIVE_COLORS, OKABE_ITO["vermillion"], OKABE_ITO["sky blue"])
+    result: list[Panel] = []
+
+    def add(tab: str, title: str, entities: list[str], colours: list[tuple[int, int, int]] | None = None,
+            labels: Mapping[str, str] | None = None) -> None:
+        colours = colours or [cycle[i % len(cycle)] for i in range(len(entities))]
+        series = dict(zip(entities, colours, strict=True))
+        if len(entities) > 1:
+            title += ": " + _colour_names(series, labels or {e: e.rsplit("/", 1)[1] for e in entities})
+        result.append(Panel(tab=tab, name=title, series=series))
+
+    for a in AXES:
+        add("Fig. 3", f"error {a} [{AXIS_UNITS[a]}]", [f"error/{a}"], [ACTUAL_COLOR])
+    add("Fig. 3", "torques [N m]", [f"torque/{u}" for u in DRIVES], list(DRIVE_COLORS))
+    groups: dict[str, list[Channel]] = {}
+    for channel in disturbance_channels(log):
+        groups.setdefault(channel["group"], []).append(channel)
+    for group, channels in groups.items():
+        units = ", ".join(dict.fromkeys(_UNIT.match(c["label"])["unit"] for c in channels if _UNIT.match(c["label"])))
+        add("Fig. 3", f"{group} noise" + (f" [{units}]" if units else ""), [c["entity"] for c in channels])
+    for a in AXES:
+        kinds = ("reference", "actual", "measured")
+        add("pose & velocity", f"pose {a} [{AXIS_UNITS[a]}]", [f"pose/{k}/{a}" for k in kinds],
+            [role[k] for k in kinds], {f"pose/{k}/{a}": k for k in kinds})
+    for a in AXES:
+        kinds = ("actual", "measured")
+        add("pose & velocity", f"velocity {a} [{RATE_UNITS[a]}]", [f"velocity/{k}/{a}" for k in kinds],
+            [role[k] for k in kinds], {f"velocity/{k}/{a}": k for k in kinds})
+    add("diagnostics", "loop-closure violation [m]", ["loop/violation"], [OKABE_ITO["blue"]])
+    for group, names in extras_groups(list(log.extras)).items():
+        entities = [e for n in names for e in columns if e == extras_path(n) or e.startswith(extras_path(n) + "/")]
+        add("diagnostics", group, entities, labels={e: e.removeprefix(extras_path(group)).strip("_/") or e
+                                                    for e in entities})
+    return result
+
+
+def blueprint(log: RunLog, bounds: rrb.VisualBounds2D | None = None,
+              columns: Mapping[str, np.ndarray] | None = None) -> rrb.Blueprint:
+    """Robot plane, the zoom on the platform and the run panel on the left; on the right the
+    Fig. 3 panels (errors, torques, disturbances), a tab with the pose against its reference
+    and one with the diagnostics (extras such as the tuned q_y, each group on its own axis)."""
+    columns = _scalar_columns(log) if columns is None else columns
+    tabs: dict[str, list[rrb.TimeSeriesView]] = {}
+    for panel in panels(log, columns):
+        tabs.setdefault(panel["tab"], []).append(rrb.TimeSeriesView(
+            name=panel["name"], contents=[f"/{e}" for e in panel["series"]],
+            plot_legend=rrb.PlotLegend(visible=False)))
+    half = zoom_half_width(log)
+    zoom = rrb.Spatial2DView(
+        name="zoom on the platform [mm]: reference black, actual vermillion (up to now)",
+        origin=f"/{ZOOM}", visual_bounds=rrb.VisualBounds2D(x_range=[-half, half], y_range=[-half, half]),
+        time_ranges=rrb.VisibleTimeRange(TIME, start=rrb.TimeRangeBoundary.infinite(),
+                                         end=rrb.TimeRangeBoundary.cursor_relative()))
     robot = rrb.Vertical(
-        rrb.Spatial2DView(name="robot (plane, y up)", origin="/", contents=f"/{ROBOT}/**",
-                          visual_bounds=bounds),
+        rrb.Spatial2DView(name=f"robot (plane [m], y up); error vector x{magnification(log):g}", origin="/",
+                          contents=f"/{ROBOT}/**", visual_bounds=bounds),
+        zoom,
         rrb.Tabs(rrb.TextDocumentView(name="run", origin=f"/{META}"), rrb.TextLogView(name="events", origin="/events")),
-        row_shares=[3, 1],
+        row_shares=[3, 2, 2],
     )
-    return rrb.Blueprint(rrb.Horizontal(robot, rrb.Tabs(fig3, diagnostics), column_shares=[2, 3]), rrb.TimePanel(timeline=TIME))
+    right = rrb.Tabs(*(rrb.Vertical(*views, name=tab) for tab, views in tabs.items()))
+    return rrb.Blueprint(rrb.Horizontal(robot, right, column_shares=[2, 3]), rrb.TimePanel(timeline=TIME, state="collapsed"),
+                         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"))
 
 
-def _metadata(log: RunLog) -> str:
+def _cell(value: object) -> str:
+    return str(value).replace("|", "\\|").replace("\n", " ")
+
+
+def _markdown_table(title: str, rows: Mapping[str, object]) -> str:
+    return (f"## {title}\n\n| field | value |\n| --- | --- |\n"
+            + "".join(f"| {k} | {_cell(v)} |\n" for k, v in rows.items()))
+
+
+def metric_rows(metrics: RunMetrics) -> dict[str, str]:
+    """The final metrics, in mm / mrad, as the run panel shows them ('n/a' where a metric has
+    no steps to average over, e.g. no noise window in the run)."""
+    def mm(value: float, unit: str = "mm", factor: float = MILLI) -> str:
+        return f"{factor * value:.4g} {unit}" if math.isfinite(value) else "n/a (no steps in that part of the run)"
+    m = metrics
+    return {
+        "rms error x, y, psi": ", ".join(mm(m.rms_error[a], AXIS_UNITS[a]) for a in AXES),
+        "max error x, y, psi": ", ".join(mm(m.max_error[a], AXIS_UNITS[a]) for a in AXES),
+        "rms position error": mm(m.rms_position_error),
+        "rms position error at segment changes": mm(m.transition_rms_position_error),
+        "rms torque / max torque": f"{mm(m.rms_torque, 'N m', 1.0)} / {mm(m.max_torque, 'N m', 1.0)}",
+        "rms torque rate (all / in bursts / outside)": " / ".join(
+            mm(v, "N m/s", 1.0) for v in (m.rms_torque_rate, m.burst_rms_torque_rate, m.quiet_rms_torque_rate)),
+        "max loop-closure violation": mm(m.max_loop_violation, "m", 1.0),
+    }
+
+
+def run_document(log: RunLog, settings: Mapping[str, str] | None, metrics: RunMetrics | None,
+                 magnified: float) -> str:
+    """The run panel (markdown): the run, its settings, its final metrics."""
     rows = {
         "scenario": log.scenario, "controller": log.controller, "seed": log.seed, "status": log.status,
         "Ts [s]": log.Ts, "steps": log.steps, "wall time [s]": f"{log.wall_s:.3f}",
         "marks": ", ".join(f"{t:g} s {label}" for t, label in log.marks) or "-",
         "noise windows": ", ".join(f"{a:g}-{b:g} s" for a, b in log.noise_windows) or "-",
+        "robot view": f"error vector drawn x{magnified:g}",
+        "decimation": (f"none ({log.steps} <= {MAX_ROWS} steps)" if decimation(log.steps) == 1 else
+                       f"series: min and max of every {decimation(log.steps)} steps; robot: every "
+                       f"{max(1, math.ceil(log.steps / MAX_ROWS))}th step"),
     }
-    return "# Run\n\n| field | value |\n| --- | --- |\n" + "".join(f"| {k} | {v} |\n" for k, v in rows.items())
+    text = f"# {log.scenario} / {log.controller} / seed {log.seed}\n\n" + _markdown_table("Run", rows)
+    if settings:
+        text += "\n" + _markdown_table("Settings", settings)
+    if metrics is not None:
+        text += "\n" + _markdown_table("Final metrics", metric_rows(metrics))
+    return text
 
 
-def _send_scalars(rec: rr.RecordingStream, path: str, index: list[rr.TimeColumn], values: np.ndarray) -> None:
-    """One scalar series (N,) or (N, k): the column, and its legend names as static data."""
-    names = [path] if values.ndim == 1 else [f"{path}[{i}]" for i in range(values.shape[1])]
-    rec.log(path, rr.SeriesLines(names=names), static=True)
-    rec.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=values))
+def _series_names(log: RunLog) -> dict[str, str]:
+    """Legend name of each scalar entity."""
+    names = {c["entity"]: c["label"] for c in disturbance_channels(log)}
+    for a in AXES:
+        for kind in ("reference", "actual", "measured"):
+            names[f"pose/{kind}/{a}"] = f"{kind} {a} [{AXIS_UNITS[a]}]"
+        for kind in ("actual", "measured"):
+            names[f"velocity/{kind}/{a}"] = f"{kind} {a}' [{RATE_UNITS[a]}]"
+        names[f"error/{a}"] = f"error {a} [{AXIS_UNITS[a]}]"
+    names |= {f"torque/{u}": f"{u} [N m]" for u in DRIVES}
+    return names
+
+
+def _send_scalars(rec: rr.RecordingStream, log: RunLog, columns: Mapping[str, np.ndarray]) -> None:
+    """Every scalar series, decimated beyond MAX_ROWS steps, with its legend name and colour."""
+    bucket = decimation(log.steps)
+    names = _series_names(log)
+    colours = {entity: rgb for panel in panels(log, columns) for entity, rgb in panel["series"].items()}
+    for entity, values in columns.items():
+        rows = peak_rows(values, bucket)
+        width = 1.0 if "/measured/" in entity else 1.5
+        rec.log(entity, rr.SeriesLines(names=[names.get(entity, entity.removeprefix(f"{EXTRAS}/"))],
+                                       colors=[colours[entity]], widths=[width]), static=True)
+        index = [rr.TimeColumn(TIME, duration=log.t[rows]), rr.TimeColumn(STEP, sequence=rows)]
+        rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=values[rows]))
 
 
 def _send_events(rec: rr.RecordingStream, path: str, times: list[float], texts: list[str], level: str, Ts: float) -> None:
@@ -183,20 +468,37 @@ def _send_events(rec: rr.RecordingStream, path: str, times: list[float], texts: 
     rec.send_columns(path, indexes=index, columns=rr.TextLog.columns(text=texts, level=[level] * len(texts)))
 
 
-def _send_robot(rec: rr.RecordingStream, log: RunLog, index: list[rr.TimeColumn], link_points: np.ndarray | None) -> None:
-    rec.send_columns(PLATFORM_ACTUAL, indexes=index, columns=rr.Points2D.columns(positions=log.y[:, :2]))
-    rec.send_columns(PLATFORM_REFERENCE, indexes=index, columns=rr.Points2D.columns(positions=log.reference[:, :2]))
-    rec.log(PLATFORM_REFERENCE, rr.Points2D.from_fields(colors=[128, 128, 128], radii=rr.components.Radius.ui_points(4.0)), static=True)
-    rec.log(TRAVELLED_PATH, rr.LineStrips2D([log.y[:, :2]], colors=[20, 20, 20], radii=_THIN), static=True)
+def _send_robot(rec: rr.RecordingStream, log: RunLog, link_points: np.ndarray | None, magnified: float) -> None:
+    rows = frame_rows(log.steps)
+    index = [rr.TimeColumn(TIME, duration=log.t[rows]), rr.TimeColumn(STEP, sequence=rows)]
+    actual, reference = log.y[rows, :2], log.reference[rows, :2]
+    rec.send_columns(PLATFORM_ACTUAL, indexes=index, columns=rr.Points2D.columns(positions=actual))
+    rec.log(PLATFORM_ACTUAL, rr.Points2D.from_fields(colors=[ACTUAL_COLOR], radii=rr.components.Radius.ui_points(4.0)), static=True)
+    rec.send_columns(PLATFORM_REFERENCE, indexes=index, columns=rr.Points2D.columns(positions=reference))
+    rec.log(PLATFORM_REFERENCE, rr.Points2D.from_fields(colors=[REFERENCE_COLOR], radii=rr.components.Radius.ui_points(3.0)), static=True)
+    rec.send_columns(ERROR_ARROW, indexes=index,
+                     columns=rr.Arrows2D.columns(origins=reference, vectors=magnified * (actual - reference)))
+    rec.log(ERROR_ARROW, rr.Arrows2D.from_fields(colors=[ACTUAL_COLOR], labels=[f"error x{magnified:g}"],
+                                                 show_labels=[True], radii=rr.components.Radius.ui_points(1.5)), static=True)
+    rec.log(TRAVELLED_PATH, rr.LineStrips2D([log.y[:, :2]], colors=[ACTUAL_COLOR], radii=_THIN), static=True)
+    # zoom: the frame moves so that the reference point sits at the view's centre, in mm
+    rec.send_columns(ZOOM_FRAME, indexes=index, columns=rr.Transform3D.columns(
+        translation=np.column_stack([-MILLI * reference[:, 0], MILLI * reference[:, 1], np.zeros(rows.size)]),
+        scale=np.tile([MILLI, -MILLI, 1.0], (rows.size, 1))))
+    previous = log.y[np.concatenate([rows[:1], rows[:-1]]), :2]  # the frame drawn before
+    segments = np.stack([previous, actual], axis=1)
+    rec.send_columns(ZOOM_TRAVELLED, indexes=index, columns=rr.LineStrips2D.columns(strips=segments))
+    rec.log(ZOOM_TRAVELLED, rr.LineStrips2D.from_fields(colors=[ACTUAL_COLOR], radii=rr.components.Radius.ui_points(2.0)), static=True)
     if link_points is None:
         return
-    n = log.steps
-    rec.send_columns(CHAINS, indexes=index, columns=rr.LineStrips2D.columns(strips=link_points.reshape(n * 4, 3, 2)).partition(np.full(n, 4)))
-    rec.log(CHAINS, rr.LineStrips2D.from_fields(colors=_CHAIN_COLORS, radii=rr.components.Radius.ui_points(2.5)), static=True)
-    pins = link_points[:, :, 2, :]
-    outline = np.concatenate([pins, pins[:, :1]], axis=1)  # (N, 5, 2): closed through the 4 pins
+    links = link_points[rows]
+    n = rows.size
+    rec.send_columns(CHAINS, indexes=index, columns=rr.LineStrips2D.columns(strips=links.reshape(n * 4, 3, 2)).partition(np.full(n, 4)))
+    rec.log(CHAINS, rr.LineStrips2D.from_fields(colors=[(120, 120, 120)], radii=rr.components.Radius.ui_points(2.5)), static=True)
+    pins = links[:, :, 2, :]
+    outline = np.concatenate([pins, pins[:, :1]], axis=1)  # (n, 5, 2): closed through the 4 pins
     rec.send_columns(PLATFORM_OUTLINE, indexes=index, columns=rr.LineStrips2D.columns(strips=outline))
-    rec.log(PLATFORM_OUTLINE, rr.LineStrips2D.from_fields(colors=[0, 0, 0], radii=rr.components.Radius.ui_points(2.5)), static=True)
+    rec.log(PLATFORM_OUTLINE, rr.LineStrips2D.from_fields(colors=[(60, 60, 60)], radii=rr.components.Radius.ui_points(2.5)), static=True)
 
 
 def write_recording(
@@ -204,34 +506,46 @@ def write_recording(
     log: RunLog,
     link_points: np.ndarray | None,
     reference_path: np.ndarray | None,
+    *,
+    settings: Mapping[str, str] | None = None,
+    metrics: RunMetrics | None = None,
 ) -> Path:
     """Write ``log`` to the ``.rrd`` file ``path`` through a recording stream of its own; the
-    file is complete (footer written) on return. Raises ValueError on inconsistent shapes and
-    OSError if the file cannot be written (disk full): it is written beside ``path`` and
-    renamed when whole, so ``path`` never holds a truncated recording."""
+    file is complete (footer written) on return. ``settings`` (label -> value, e.g.
+    :func:`scenarios.output.run_settings.run_settings`) and the final ``metrics`` go into the
+    run panel. Raises ValueError on inconsistent shapes and OSError if the file cannot be
+    written (disk full): it is written beside ``path`` and renamed when whole, so ``path``
+    never holds a truncated recording.
+
+    Examples
+    --------
+    >>> write_recording(Path("run.rrd"), log, slide.link_points(log.y), reference.path,
+    ...                 settings=run_settings(scenario, "mpc", 1), metrics=run_metrics(log))  # doctest: +SKIP
+    """
     _check(log, link_points, reference_path)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     partial = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.partial")
-    rec = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4())
+    rec = rr.RecordingStream(application_id(log), recording_id=uuid.uuid4())
     rec.save(partial)
     written = False
+    magnified = magnification(log)
+    columns = _scalar_columns(log) if log.steps else {}
     try:
-        rec.send_blueprint(blueprint(with_extras=bool(log.extras), bounds=robot_bounds(link_points)),
-                           make_active=True, make_default=True)
+        rec.send_blueprint(blueprint(log, robot_bounds(link_points), columns), make_active=True, make_default=True)
         rec.send_recording_name(f"{log.scenario} / {log.controller} / seed {log.seed}")
-        rec.log(META, rr.TextDocument(_metadata(log), media_type=rr.MediaType.MARKDOWN), static=True)
+        rec.log(META, rr.TextDocument(run_document(log, settings, metrics, magnified),
+                                      media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log(ROBOT, rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
+        rec.log(ZOOM_CENTRE, rr.Points2D([[0.0, 0.0]], colors=[REFERENCE_COLOR], radii=rr.components.Radius.ui_points(5.0),
+                                         labels=["reference now"]), static=True)
         if reference_path is not None:
-            rec.log(REFERENCE_PATH, rr.LineStrips2D([reference_path], colors=[160, 160, 160], radii=_THIN), static=True)
+            rec.log(REFERENCE_PATH, rr.LineStrips2D([reference_path], colors=[REFERENCE_COLOR], radii=_THIN), static=True)
+            rec.log(ZOOM_REFERENCE, rr.LineStrips2D([reference_path], colors=[REFERENCE_COLOR],
+                                                    radii=rr.components.Radius.ui_points(1.0)), static=True)
         if log.steps:
-            index = [rr.TimeColumn(TIME, duration=log.t), rr.TimeColumn(STEP, sequence=np.arange(log.steps))]
-            stacked = np.column_stack([log.reference, log.y, log.error, log.u, log.noise_std, log.loop_violation])
-            for series, values in zip(SCALAR_SERIES, stacked.T, strict=True):
-                _send_scalars(rec, series, index, values)
-            for name, values in log.extras.items():
-                _send_scalars(rec, extras_path(name), index, np.asarray(values, dtype=np.float64))
-            _send_robot(rec, log, index, link_points)
+            _send_scalars(rec, log, columns)
+            _send_robot(rec, log, link_points, magnified)
         _send_events(rec, MARKS, [t for t, _ in log.marks], [label for _, label in log.marks], "INFO", log.Ts)
         _send_events(
             rec, NOISE_WINDOWS,
@@ -275,9 +589,10 @@ def read_recording_summary(path: Path) -> RecordingSummary:
         complete = True
     except RuntimeError:
         complete = False
+    recording = reader.recordings()[0]
     return RecordingSummary(
         rows=rows, static=sorted(static), has_blueprint=has_blueprint, complete=complete,
-        recording_id=reader.recordings()[0].recording_id,
+        recording_id=recording.recording_id, application_id=recording.application_id,
     )
 
 
@@ -297,3 +612,15 @@ def read_scalar_series(path: Path, entity: str) -> tuple[np.ndarray, np.ndarray]
     t, v = np.concatenate(times), np.concatenate(values)
     order = np.argsort(t, kind="stable")
     return t[order], (v[order, 0] if v.shape[1] == 1 else v[order])
+
+
+def read_panel_names(path: Path) -> list[str]:
+    """The names of every view (panel) of the blueprint embedded in ``path``."""
+    reader = RrdReader(path)
+    names: list[str] = []
+    for store in reader.blueprints():
+        for chunk in reader.stream(store=store):
+            batch = chunk.to_record_batch()
+            if "ViewBlueprint:display_name" in batch.schema.names:
+                names += [n for row in batch.column("ViewBlueprint:display_name").to_pylist() for n in row or ()]
+    return names

@@ -1,27 +1,84 @@
-"""What ``run`` and ``compare`` print: a JSON document or a readable table."""
+"""What ``run`` and ``compare`` print: a JSON document or a readable table.
+
+The JSON of a run records its settings whole (``resolved_scenario``: every field of the
+Scenario after defaults, :func:`scenario_from_json` rebuilds it), the ``units`` of every
+metric, and a structured ``status``; it is strict JSON (:mod:`scenarios.output.strict_json`).
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import re
+
+from scenarios.definition.settings import Scenario, scenario_from_dict
+from scenarios.evaluation.metrics import AXES, TRANSITION_HALF_WIDTH_S
 from scenarios.evaluation.outcome import RunOutcome
-from scenarios.evaluation.metrics import AXES
+from scenarios.simulation.runlog import RunLog
+
+_PER_AXIS = {"x": "m", "y": "m", "psi": "rad"}
+UNITS = {
+    "rms_error": _PER_AXIS, "max_error": _PER_AXIS, "rms_position_error": "m",
+    "transition_rms_position_error": "m", "rms_torque": "N m", "max_torque": "N m",
+    "rms_torque_rate": "N m/s", "burst_rms_torque_rate": "N m/s", "quiet_rms_torque_rate": "N m/s",
+    "max_loop_violation": "m", "wall_s": "s", "steps": "1", "status.t": "s",
+}
+NULL_REASONS = {  # why a metric has no value (an RMS over no steps)
+    "transition_rms_position_error": f"no step within {TRANSITION_HALF_WIDTH_S:g} s of a segment change",
+    "burst_rms_torque_rate": "no step inside a noise window",
+    "quiet_rms_torque_rate": "no step outside the noise windows",
+    **dict.fromkeys(("rms_error", "x", "y", "psi", "rms_position_error", "rms_torque",
+                     "rms_torque_rate"), "the run has no steps"),
+}
+_DIVERGED = re.compile(r"^diverged at t = (?P<t>[-+0-9.eE]+) s: (?P<reason>.*)$", re.DOTALL)
+
+
+def run_status(log: RunLog) -> dict:
+    """``{"code": "completed" | "diverged" | "interrupted", "t": [s], "reason": str | None}``:
+    ``t`` is where the run stopped (the end of its last step when completed)."""
+    reached = float(log.t[-1]) + log.Ts if log.steps else 0.0
+    if log.status == "completed":
+        return {"code": "completed", "t": reached, "reason": None}
+    if log.status == "interrupted":
+        return {"code": "interrupted", "t": reached, "reason": "interrupted by the user (Ctrl-C)"}
+    match = _DIVERGED.match(log.status)
+    if match:
+        return {"code": "diverged", "t": float(match["t"]), "reason": match["reason"]}
+    return {"code": "diverged", "t": reached, "reason": log.status.removeprefix("diverged: ")}
+
+
+def scenario_json(scenario: Scenario) -> dict:
+    """Every field of ``scenario`` after defaults: what a run needs to be made again."""
+    return dataclasses.asdict(scenario)
+
+
+def scenario_from_json(document: dict) -> Scenario:
+    """The Scenario of a ``resolved_scenario`` block (checked as a scenario file is)."""
+    return scenario_from_dict(document, "resolved_scenario")
 
 
 def outcome_json(outcome: RunOutcome) -> dict:
     """One controller's entry of the JSON output."""
     m = outcome.metrics.as_dict()
-    return {**m, "recording": outcome.recording}
+    return {**m, "status": run_status(outcome.log), "recording": outcome.recording}
 
 
-def comparison_json(scenario: str, seed: int, outcomes: dict[str, RunOutcome],
+def run_json(scenario: Scenario, seed: int, outcome: RunOutcome) -> dict:
+    """The JSON document of ``run``."""
+    return {"scenario": scenario.name, "seed": seed, "controller": outcome.controller,
+            **outcome_json(outcome), "units": UNITS, "resolved_scenario": scenario_json(scenario)}
+
+
+def comparison_json(scenario: Scenario, seed: int, outcomes: dict[str, RunOutcome],
                     claims: list[dict]) -> dict:
-    return {"scenario": scenario, "seed": seed,
+    """The JSON document of ``compare``."""
+    return {"scenario": scenario.name, "seed": seed,
             "controllers": {name: outcome_json(o) for name, o in outcomes.items()},
-            "claims": claims}
+            "claims": claims, "units": UNITS, "resolved_scenario": scenario_json(scenario)}
 
 
 HEADER = ("controller", "rms x", "rms y", "rms psi", "max |e_xy|", "at changes", "rms u",
           "rms du/dt", "wall", "status")
-UNITS = ("", "[mm]", "[mm]", "[mrad]", "[mm]", "[mm]", "[N m]", "[N m/s]", "[s]", "")
+TABLE_UNITS = ("", "[mm]", "[mm]", "[mrad]", "[mm]", "[mm]", "[N m]", "[N m/s]", "[s]", "")
 
 
 def _row(name: str, outcome: RunOutcome) -> tuple[str, ...]:
@@ -33,7 +90,7 @@ def _row(name: str, outcome: RunOutcome) -> tuple[str, ...]:
 
 
 def table(outcomes: dict[str, RunOutcome]) -> str:
-    rows = [HEADER, UNITS] + [_row(name, o) for name, o in outcomes.items()]
+    rows = [HEADER, TABLE_UNITS] + [_row(name, o) for name, o in outcomes.items()]
     widths = [max(len(row[i]) for row in rows) for i in range(len(HEADER) - 1)]
     lines = []
     for row in rows:

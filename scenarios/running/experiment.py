@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -23,6 +23,7 @@ from scenarios.simulation.loop import simulate
 from scenarios.evaluation.metrics import run_metrics
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.output.recording import write_recording
+from scenarios.output.run_settings import run_settings
 from scenarios.definition.reference import scenario_reference
 
 
@@ -77,9 +78,11 @@ def _sigint_deferred() -> Iterator[list[int]]:
         signal.signal(signal.SIGINT, previous)
 
 
-def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) -> RunOutcome:
+def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None,
+            progress: Callable[[int, int], None] | None = None) -> RunOutcome:
     """Simulate ``controller`` on ``scenario`` with ``seed``; record to ``out`` if given (its
-    folder is created; ValueError before any work if it cannot be written)."""
+    folder is created; ValueError before any work if it cannot be written).
+    ``progress(k, steps)`` is called as the run goes (see ``simulate``)."""
     check_controller_name(controller)
     if out is not None:
         folder = Path(out).parent
@@ -92,13 +95,15 @@ def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) ->
         check_output_path(Path(out))
     slide = MovingSlide(scenario.robot)
     reference = scenario_reference(scenario)
-    log = simulate(scenario, build_controller(controller, scenario, slide), seed, slide, reference)
+    log = simulate(scenario, build_controller(controller, scenario, slide), seed, slide, reference, progress)
+    metrics = run_metrics(log)
     recording, pending = None, []
     if out is not None:
         with _sigint_deferred() as pending:
-            write_recording(out, log, _link_points(slide, log.y), reference.path)
+            write_recording(out, log, _link_points(slide, log.y), reference.path,
+                            settings=run_settings(scenario, controller, seed), metrics=metrics)
         recording = str(out)
-    outcome = RunOutcome(controller=controller, metrics=run_metrics(log), recording=recording, log=log)
+    outcome = RunOutcome(controller=controller, metrics=metrics, recording=recording, log=log)
     if pending and log.status != "interrupted":
         raise InterruptedAfterRun(outcome)
     return outcome
@@ -109,16 +114,19 @@ def recording_path(folder: Path | None, scenario: Scenario, controller: str, see
 
 
 def compare(scenario: Scenario, seed: int, folder: Path | None,
-            controllers: tuple[str, ...] = CONTROLLERS, progress=None) -> dict[str, RunOutcome]:
+            controllers: tuple[str, ...] = CONTROLLERS, progress=None,
+            steps=None) -> dict[str, RunOutcome]:
     """All controllers on the same scenario and seed (hence the same noise), one after another.
 
     Stops after the first interrupted run; ``progress(name, outcome)`` is called after each
-    (also for a run whose recording was being written when Ctrl-C came: then it re-raises).
+    (also for a run whose recording was being written when Ctrl-C came: then it re-raises);
+    ``steps(name)``, if given, returns the ``progress(k, steps)`` callback of that run.
     """
     outcomes: dict[str, RunOutcome] = {}
     for name in controllers:
         try:
-            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed))
+            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed),
+                              None if steps is None else steps(name))
         except InterruptedAfterRun as stop:
             if progress is not None:
                 progress(name, stop.outcome)

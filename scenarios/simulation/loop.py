@@ -12,14 +12,15 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import numpy as np
 
 from controllers import Controller
 from robot import MovingSlide, MujocoPlant
 from scenarios.definition.settings import Scenario
-from scenarios.definition.disturbances import draw_noise
-from scenarios.simulation.runlog import RunLog
+from scenarios.definition.disturbances import NoiseSettings, draw_noise
+from scenarios.simulation.runlog import DISTURBANCE_LABELS, RunLog
 from scenarios.definition.trajectory import ReferenceSamples
 
 
@@ -29,6 +30,13 @@ def padded_reference(reference: np.ndarray, horizon: int) -> np.ndarray:
     return np.concatenate((reference, np.repeat(reference[-1:], horizon, axis=0)))
 
 
+def _active_streams(noise: NoiseSettings) -> tuple[str, ...]:
+    """The disturbance streams switched on."""
+    return tuple(name for name, std in (("measurement", noise.measurement_std),
+                                        ("wrench", noise.process_std)) if std > 0.0)
+
+
+PROGRESS_PERIOD = 100  # steps between two calls of simulate's progress callback
 SINGULARITY_CHECK_PERIOD = 10  # steps between checks of the pose's distance to singularity
 
 
@@ -69,8 +77,10 @@ def simulate(
     seed: int,
     slide: MovingSlide,
     reference: ReferenceSamples,
+    progress: Callable[[int, int], None] | None = None,
 ) -> RunLog:
-    """Run ``controller`` against MuJoCo over the scenario's reference."""
+    """Run ``controller`` against MuJoCo over the scenario's reference; ``progress(k, steps)``
+    is called every ``PROGRESS_PERIOD`` steps (the CLI shows a percentage)."""
     Ts = scenario.timing.Ts
     t = reference.t
     steps = t.size
@@ -93,6 +103,8 @@ def simulate(
     start = time.perf_counter()
     try:
         for k in range(steps):
+            if progress is not None and k % PROGRESS_PERIOD == 0:
+                progress(k, steps)
             y, yd = plant.state()
             x = np.concatenate((y, yd))
             x_meas = x + noise.measurement[k]
@@ -134,6 +146,11 @@ def simulate(
         u=u_log[:done],
         noise_std=(noise.level * max(scenario.noise.measurement_std, scenario.noise.process_std))[:done],
         loop_violation=violation[:done],
+        disturbances={name: samples[:done] for name, samples in
+                      (("measurement", noise.measurement), ("wrench", noise.process))
+                      if name in _active_streams(scenario.noise)},
+        disturbance_labels={name: labels for name, labels in DISTURBANCE_LABELS.items()
+                            if name in _active_streams(scenario.noise)},
         marks=reference.marks,
         noise_windows=scenario.noise.windows,
         status=status,

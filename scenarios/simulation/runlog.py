@@ -11,6 +11,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+DISTURBANCE_LABELS = {  # each stream's channels with their units, as the recording shows them
+    "measurement": ("x [m]", "y [m]", "psi [rad]", "vx [m/s]", "vy [m/s]", "vpsi [rad/s]"),
+    "wrench": ("Fx [N]", "Fy [N]", "Mz [N m]"),  # the platform wrench (noise.process_std)
+}
+
 
 @dataclass
 class RunLog:
@@ -26,6 +31,8 @@ class RunLog:
     u: np.ndarray                 # (N, 4) drive torques held over [t_k, t_k + Ts) [N m]
     noise_std: np.ndarray         # (N,) standard deviation of the noise active at step k
     loop_violation: np.ndarray    # (N,) loop-closure violation after the step [m]
+    disturbances: dict[str, np.ndarray] = field(default_factory=dict)  # active stream -> (N, channels), own units
+    disturbance_labels: dict[str, tuple[str, ...]] = field(default_factory=dict)  # "x [m]" per channel
     marks: tuple[tuple[float, str], ...] = ()          # segment changes (time, label)
     noise_windows: tuple[tuple[float, float], ...] = ()  # (start, end) of amplified noise [s]
     status: str = "completed"     # "completed", "diverged: <why>" or "interrupted"

@@ -20,6 +20,8 @@ from scenarios.output.recording import (
     REFERENCE_PATH,
     SCALAR_SERIES,
     TRAVELLED_PATH,
+    ZOOM_CENTRE,
+    ZOOM_REFERENCE,
     expected_rows,
     read_recording_summary,
     read_scalar_series,
@@ -38,7 +40,8 @@ def truncated(log: RunLog, rows: int, status: str) -> RunLog:
     per_step = {f.name: getattr(log, f.name)[:rows] for f in dataclasses.fields(RunLog)
                 if isinstance(getattr(log, f.name), np.ndarray)}
     extras = {name: values[:rows] for name, values in log.extras.items()}
-    return dataclasses.replace(log, **per_step, extras=extras, status=status)
+    disturbances = {name: values[:rows] for name, values in log.disturbances.items()}
+    return dataclasses.replace(log, **per_step, extras=extras, disturbances=disturbances, status=status)
 
 
 def run_document(path: Path) -> str:
@@ -58,12 +61,15 @@ def test_full_run_has_one_row_per_step_and_a_blueprint(full: tuple[RunLog, Path]
     log, path = full
     summary = read_recording_summary(path)
     assert summary["rows"] == expected_rows(log, with_links=True, with_reference_path=True)
-    assert len(SCALAR_SERIES) == 15
-    for entity in (*SCALAR_SERIES, "extras/q_y", CHAINS, PLATFORM_OUTLINE):
+    assert len(SCALAR_SERIES) == 23  # pose r / y / measured, velocity y / measured, error, u1-u4, loop
+    disturbances = [f"disturbance/measurement/{c}" for c in ("x", "y", "psi", "vx", "vy", "vpsi")] + [
+        f"disturbance/wrench/{c}" for c in ("Fx", "Fy", "Mz")]
+    for entity in (*SCALAR_SERIES, "extras/q_y_x", *disturbances, CHAINS, PLATFORM_OUTLINE, "robot/error",
+                   "zoom/frame", "zoom/frame/travelled"):
         assert summary["rows"][entity] == 900, entity
     assert summary["rows"]["events/marks"] == 4
     assert summary["rows"]["events/noise_windows"] == 6
-    assert {META, REFERENCE_PATH, TRAVELLED_PATH} <= set(summary["static"])
+    assert {META, REFERENCE_PATH, TRAVELLED_PATH, ZOOM_REFERENCE, ZOOM_CENTRE} <= set(summary["static"])
     assert summary["has_blueprint"] is True
     assert summary["complete"] is True
 
@@ -71,10 +77,17 @@ def test_full_run_has_one_row_per_step_and_a_blueprint(full: tuple[RunLog, Path]
 def test_values_read_back_equal_the_written_ones(full: tuple[RunLog, Path]) -> None:
     log, path = full
     t, error_x = read_scalar_series(path, "error/x")
-    np.testing.assert_array_equal(error_x, log.error[:, 0])
+    np.testing.assert_array_equal(error_x, 1e3 * log.error[:, 0])  # mm
     assert np.max(np.abs(t - log.t)) < 2e-9  # the time line is stored in integer nanoseconds
     np.testing.assert_array_equal(read_scalar_series(path, "torque/u3")[1], log.u[:, 2])
-    np.testing.assert_array_equal(read_scalar_series(path, "extras/q_y")[1], log.extras["q_y"])
+    np.testing.assert_array_equal(read_scalar_series(path, "extras/q_y_x")[1], log.extras["q_y_x"])
+    np.testing.assert_array_equal(read_scalar_series(path, "pose/actual/psi")[1], 1e3 * log.y[:, 2])  # mrad
+    np.testing.assert_array_equal(read_scalar_series(path, "pose/measured/y")[1], 1e3 * log.measured[:, 1])
+    np.testing.assert_array_equal(read_scalar_series(path, "velocity/measured/x")[1], 1e3 * log.measured[:, 3])
+    np.testing.assert_array_equal(read_scalar_series(path, "disturbance/measurement/vpsi")[1],
+                                  1e3 * log.disturbances["measurement"][:, 5])  # mrad/s
+    np.testing.assert_array_equal(read_scalar_series(path, "disturbance/wrench/Mz")[1],
+                                  log.disturbances["wrench"][:, 2])  # N m, as logged
     assert "| seed | 7 |" in run_document(path)
 
 
@@ -95,7 +108,7 @@ def test_partial_diverged_run_records_its_rows(tmp_path: Path) -> None:
     assert summary["rows"] == expected_rows(partial, with_links=True, with_reference_path=True)
     assert summary["rows"]["error/x"] == 123
     assert summary["has_blueprint"] and summary["complete"]
-    np.testing.assert_array_equal(read_scalar_series(path, "error/x")[1], partial.error[:, 0])
+    np.testing.assert_array_equal(read_scalar_series(path, "error/x")[1], 1e3 * partial.error[:, 0])
     assert "| status | diverged: loop-closure violation 1e-3 m |" in run_document(path)
 
 
@@ -103,7 +116,8 @@ def test_zero_row_run_records_only_static_parts_and_events(tmp_path: Path) -> No
     log, _, reference_path = benchmark.synthetic_run(900)
     empty = truncated(log, 0, "interrupted")
     summary = read_recording_summary(write_recording(tmp_path / "empty.rrd", empty, None, reference_path))
-    assert summary["rows"] == {META: 0, "robot": 0, REFERENCE_PATH: 0, "events/marks": 4, "events/noise_windows": 6}
+    assert summary["rows"] == {META: 0, "robot": 0, REFERENCE_PATH: 0, ZOOM_REFERENCE: 0, ZOOM_CENTRE: 0,
+                               "events/marks": 4, "events/noise_windows": 6}
     assert summary["has_blueprint"] and summary["complete"]
 
 
@@ -121,6 +135,9 @@ def test_without_link_points_the_robot_is_the_platform_points_only(tmp_path: Pat
         (lambda log, links: (dataclasses.replace(log, u=log.u[:, :3]), links), r"RunLog\.u has shape \(20, 3\)"),
         (lambda log, links: (log, links[:, :3]), r"link_points has shape \(20, 3, 3, 2\)"),
         (lambda log, links: (dataclasses.replace(log, extras={"q_y": np.zeros(19)}), links), r"extras\['q_y'\]"),
+        (lambda log, links: (dataclasses.replace(log, measured=log.measured[:, :3]), links), r"RunLog\.measured"),
+        (lambda log, links: (dataclasses.replace(log, disturbances={"wrench": np.zeros(20)}), links),
+         r"disturbances\['wrench'\]"),
     ],
 )
 def test_inconsistent_shapes_are_rejected_before_any_file(tmp_path: Path, change, message: str) -> None:

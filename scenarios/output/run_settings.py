@@ -1,0 +1,76 @@
+"""The settings a run was made with, as short labelled strings: what the recording's run
+panel and the comparison figure's title show (the JSON output carries the whole scenario).
+
+Examples
+--------
+>>> from scenarios.definition.settings import load_scenario
+>>> run_settings(load_scenario("paper-identical"), "mpc", 1)["MPC"]
+'Np 10, Qy 0.05, Qu 0.0001, preview off'
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from robot import SlideParameters
+from scenarios.definition.settings import MPCEntry, Scenario, StaticEntry, TunedMPCEntry
+
+
+def _weight(value: object) -> str:
+    return f"{value:g}" if isinstance(value, (int, float)) else "matrix " + str(value)
+
+
+def controller_settings(scenario: Scenario, controller: str) -> str:
+    """One line: the weights, Np and a of ``controller``'s entry."""
+    entry = scenario.controllers.entry(controller)
+    if isinstance(entry, MPCEntry):
+        text = (f"Np {entry.horizon}, Qy {_weight(entry.Qy)}, Qu {_weight(entry.Qu)}, "
+                f"preview {'on' if entry.preview else 'off'}")
+        if isinstance(entry, TunedMPCEntry):
+            nominal = f"{entry.nominal_error_std:g}" if entry.nominal_error_std else "from the noise"
+            text += (f", tuned: forgetting {entry.forgetting:g}, q_y in [{entry.q_y_min:g}, "
+                     f"{entry.q_y_max:g}], nominal error std {nominal}")
+        return text
+    assert isinstance(entry, StaticEntry)
+    return f"Qy {entry.Qy:g}, Qu {entry.Qu:g}, a {entry.a:g}"
+
+
+def robot_differences(robot: SlideParameters) -> str:
+    """The parameters that differ from the default robot, or 'nominal'."""
+    nominal = SlideParameters()
+    changed = [f"{f.name} {getattr(robot, f.name)!r} (nominal {getattr(nominal, f.name)!r})"
+               for f in dataclasses.fields(robot) if getattr(robot, f.name) != getattr(nominal, f.name)]
+    return ", ".join(changed) or "nominal"
+
+
+def noise_settings(scenario: Scenario) -> str:
+    noise = scenario.noise
+    windows = ", ".join(f"{a:g}-{b:g}" for a, b in noise.windows) or "none"
+    return (f"measurement std {noise.measurement_std:g}, wrench std {noise.process_std:g}, "
+            f"x{noise.amplification:g} in {windows} s")
+
+
+def run_settings(scenario: Scenario, controller: str, seed: int) -> dict[str, str]:
+    """Label -> value of every setting that decides the run of ``controller``."""
+    timing = scenario.timing
+    label = {"mpc": "MPC", "mpc-tuned": "tuned MPC"}.get(controller, f"{controller} gain")
+    return {
+        "seed": str(seed),
+        label: controller_settings(scenario, controller),
+        "timing": f"Ts {timing.Ts:g} s, physics step {timing.physics_step:g} s, {timing.integrator}",
+        "noise": noise_settings(scenario),
+        "robot": robot_differences(scenario.robot),
+        "repeat": str(scenario.repeat),
+    }
+
+
+def title_settings(scenario: Scenario, controllers: tuple[str, ...], seed: int) -> str:
+    """The settings of a comparison in two lines (a figure's title); controllers with the same
+    settings share one entry."""
+    groups: dict[str, list[str]] = {}
+    for name in controllers:
+        groups.setdefault(controller_settings(scenario, name), []).append(name)
+    t = scenario.timing
+    return (f"{scenario.name}, seed {seed}: Ts {t.Ts:g} s ({t.integrator}), {noise_settings(scenario)}, "
+            f"robot {robot_differences(scenario.robot)}\n"
+            + "; ".join(f"{', '.join(names)}: {text}" for text, names in groups.items()))
