@@ -47,6 +47,14 @@ def check_figure_path(path: Path) -> None:
 def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog], seed: int) -> None:
     """Write the figure of ``logs`` (one per controller, in order) to ``path``."""
     plt = _pyplot()
+    fig = comparison_figure(scenario, logs, seed)
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def comparison_figure(scenario: Scenario, logs: dict[str, RunLog], seed: int):
+    """The matplotlib Figure of :func:`draw_comparison`."""
+    plt = _pyplot()
     names = list(logs)
     fig, axes = plt.subplots(3 + len(names), 1, figsize=(9, 2.0 * (3 + len(names))), sharex=True)
     scale = (("x error [mm]", 1e3), ("y error [mm]", 1e3), ("psi error [mrad]", 1e3))
@@ -76,5 +84,4 @@ def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog], see
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title_settings(scenario, tuple(names), seed), fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    return fig

@@ -27,7 +27,7 @@ def test_json_design(capsys: pytest.CaptureFixture[str]) -> None:
     assert code == 0
     data = json.loads(out)
     assert set(data) == {"method", "a", "gamma", "status", "iterations", "solve_s", "Kx", "Kr",
-                         "norms"}
+                         "norms", "plant", "qy", "qu", "wall_s"}
     assert data["method"] == "anisotropic" and data["a"] == 0.25 and data["status"] == "optimal"
     Kx, Kr = np.array(data["Kx"]), np.array(data["Kr"])
     assert Kx.shape == (4, 6) and Kr.shape == (4, 3)
@@ -48,7 +48,9 @@ def test_readable_summary_and_weights(capsys: pytest.CaptureFixture[str]) -> Non
 def test_sweep_json_and_table(capsys: pytest.CaptureFixture[str]) -> None:
     code, out = run(["synth", "--sweep-a", "1,0,0.25", "--json"], capsys)
     assert code == 0
-    rows = json.loads(out)
+    data = json.loads(out)
+    assert (data["plant"], data["qy"], data["qu"]) == ("paper", 0.05, 1e-4)
+    rows = data["levels"]
     assert [row["a"] for row in rows] == [0.0, 0.25, 1.0]
     gammas = [row["gamma"] for row in rows]
     assert gammas == sorted(gammas)

@@ -4,16 +4,23 @@ claims checked, every run recorded."""
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from scenarios.evaluation.claims import evaluate
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
-                                       scenario_and_seed, status_exit)
+from scenarios.cli.commands.common import (
+    DEFAULT_FOLDER,
+    add_scenario_arguments,
+    say,
+    scenario_and_seed,
+    status_exit,
+)
+from scenarios.cli.progress import Progress
 from scenarios.definition.settings import CONTROLLERS, load_scenario
+from scenarios.evaluation.claims import evaluate
 from scenarios.evaluation.outcome import RunOutcome
+from scenarios.output.report import NULL_REASONS, claims_text, comparison_json, table
+from scenarios.output.strict_json import dumps
 from scenarios.running.experiment import check_output_path, compare
-from scenarios.output.report import claims_text, comparison_json, table
+from scenarios.simulation.build import check_controller_name
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -22,36 +29,66 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Run mpc, mpc-tuned, h2, hinf and anisotropic on the same scenario and "
                     "noise; print metrics and the paper's claims; write one .rrd per run.")
     add_scenario_arguments(parser)
+    parser.add_argument("--controllers", type=str, default=None, metavar="A,B,...",
+                        help=f"a subset, comma-separated (default: all of {','.join(CONTROLLERS)})")
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
-                        help=f"folder for the recordings (default: {DEFAULT_FOLDER})")
+                        help=f"folder for the recordings, created if missing (default: {DEFAULT_FOLDER})")
     parser.add_argument("--figure", type=Path, default=None, metavar="FILE.png",
                         help="also draw a Fig.-3-style figure (needs matplotlib: pip install "
                              "'moving-slide[figure]')")
     parser.set_defaults(handler=handle)
 
 
-def _progress(total: int):
-    """A progress line on stderr after each run: [##...] 2/5 mpc-tuned: completed (0.34 s)."""
-    done: list[str] = []
+class _Progress:
+    """A line on stderr after each run (``[##...] 2/5 mpc-tuned: completed (0.34 s)``) and,
+    on a terminal, the percentage of the run under way (:class:`Progress`)."""
 
-    def report(name: str, outcome: RunOutcome) -> None:
-        done.append(name)
-        bar = "#" * len(done) + "." * (total - len(done))
-        say(f"[{bar}] {len(done)}/{total} {name}: {outcome.log.status} "
+    def __init__(self, total: int) -> None:
+        self.total, self.done, self.current = total, 0, None
+
+    def steps(self, name: str) -> Progress:
+        self.current = Progress(name)
+        return self.current
+
+    def __call__(self, name: str, outcome: RunOutcome) -> None:
+        if self.current is not None:
+            self.current.finish()
+        self.done += 1
+        bar = "#" * self.done + "." * (self.total - self.done)
+        say(f"[{bar}] {self.done}/{self.total} {name}: {outcome.log.status} "
             f"({outcome.metrics.wall_s:.2f} s)")
-    return report
+
+
+def controller_subset(text: str | None) -> tuple[str, ...]:
+    """The controllers of ``--controllers a,b`` in the order given (all without it)."""
+    if text is None:
+        return CONTROLLERS
+    names = [part.strip() for part in text.split(",") if part.strip()]
+    if not names:
+        raise ValueError(f"--controllers: give one or more of {','.join(CONTROLLERS)}, got {text!r}")
+    for name in names:
+        try:
+            check_controller_name(name)
+        except ValueError as error:
+            raise ValueError(f"--controllers: {error}") from None
+    return tuple(dict.fromkeys(names))
+
+
+def output_folder(folder: Path | None) -> Path:
+    """The recordings' folder, created (with its parents) if missing, as ``run`` does."""
+    folder = DEFAULT_FOLDER if folder is None else folder
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"--out {str(folder)!r}: is a file, not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ValueError(f"--out {str(folder)!r}: cannot create the folder ({error.strerror})") from None
+    return folder
 
 
 def handle(args: argparse.Namespace) -> int:
     scenario, seed = scenario_and_seed(args)
-    folder = args.out
-    if folder is None:
-        DEFAULT_FOLDER.mkdir(exist_ok=True)
-        folder = DEFAULT_FOLDER
-    if not folder.is_dir():
-        what = "is a file, not a folder" if folder.exists() else "folder does not exist"
-        raise ValueError(f"--out {str(folder)!r}: {what}")
-    check_output_path(folder / "probe.rrd")
+    controllers = controller_subset(args.controllers)
     if args.figure is not None:
         from scenarios.output.figure import check_figure_path
         check_figure_path(args.figure)
@@ -59,20 +96,24 @@ def handle(args: argparse.Namespace) -> int:
         baseline = load_scenario(scenario.baseline) if scenario.baseline else None
     except ValueError as error:
         raise ValueError(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
+    folder = output_folder(args.out)
+    check_output_path(folder / "probe.rrd")
 
-    outcomes = compare(scenario, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)))
+    progress = _Progress(len(controllers))
+    outcomes = compare(scenario, seed, folder, controllers, progress, progress.steps)
     statuses = [o.log.status for o in outcomes.values()]
     base = None
     if baseline is not None and "interrupted" not in statuses:
         say(f"baseline {baseline.name} for the 'best settings' claim:")
-        base = compare(baseline, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)))
+        progress = _Progress(len(controllers))
+        base = compare(baseline, seed, folder, controllers, progress, progress.steps)
         statuses += [o.log.status for o in base.values()]
     claims = evaluate({n: o.metrics for n, o in outcomes.items()},
                       {n: o.log for n, o in outcomes.items()},
                       None if base is None else {n: o.metrics for n, o in base.items()},
                       baseline.name if baseline is not None else "")
     if args.json:
-        print(json.dumps(comparison_json(scenario.name, seed, outcomes, claims)))
+        print(dumps(comparison_json(scenario, seed, outcomes, claims), NULL_REASONS))
     else:
         print(f"{scenario.name} (seed {seed}): {scenario.description}")
         print(table(outcomes))
@@ -80,7 +121,7 @@ def handle(args: argparse.Namespace) -> int:
         print(claims_text(claims))
     if args.figure is not None and outcomes:
         from scenarios.output.figure import draw_comparison
-        draw_comparison(args.figure, scenario, {n: o.log for n, o in outcomes.items()})
+        draw_comparison(args.figure, scenario, {n: o.log for n, o in outcomes.items()}, seed)
         say(f"figure: {args.figure}")
     say(f"recordings in {folder}/")
     return status_exit(statuses)

@@ -1,18 +1,20 @@
 """``moving-slide model``: our averaged model along the S next to the paper's eqs. (39)-(40),
-or the robot's MJCF for the MuJoCo viewer."""
+or the robot's MJCF for the MuJoCo viewer; ``--scenario S`` takes the robot and the S of a
+scenario (a modified ``[robot]``)."""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from robot import MovingSlide, averaged_model
+from scenarios.cli.progress import elapsed
 from scenarios.definition.trajectory import STrajectory
+from scenarios.output.strict_json import dumps
 from synthesis.plant import PAPER_A, PAPER_B
 
 PAPER_TS = 0.01                       # sampling period of eqs. (39)-(40)
@@ -25,13 +27,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Averages the discrete model (eq. 37) along the default S trajectory and "
                     "compares it with the paper's A, B (eqs. 39-40, B[4,1] fixed per ERRATA 1).")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    parser.add_argument("--scenario", default=None, metavar="SCENARIO",
+                        help="the robot and the S of this scenario (name or .toml path; default: "
+                             "the nominal robot and the default S)")
     parser.add_argument("--mjcf", type=Path, metavar="FILE",
                         help="write the MJCF to FILE (open with: python -m mujoco.viewer --mjcf FILE)")
     parser.set_defaults(handler=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    slide = MovingSlide()
+    scenario = None
+    if args.scenario is not None:
+        from scenarios.definition.settings import load_scenario
+        scenario = load_scenario(args.scenario)
+    slide = MovingSlide() if scenario is None else MovingSlide(scenario.robot)
     if args.mjcf is not None:
         try:
             args.mjcf.write_text(slide.mjcf())
@@ -40,8 +49,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {args.mjcf} (python -m mujoco.viewer --mjcf {args.mjcf})", file=sys.stderr)
         if not args.json:
             return 0
-    report = compare_with_paper(slide, STrajectory())
-    print(json.dumps(report, indent=2) if args.json else table(report))
+    trajectory = STrajectory() if scenario is None else scenario.trajectory
+    with elapsed("model: averaging along the S"):
+        report = compare_with_paper(slide, trajectory)
+    report["scenario"] = None if scenario is None else scenario.name
+    print(dumps(report, indent=2) if args.json else table(report))
     return 0
 
 
@@ -74,7 +86,8 @@ def table(report: dict) -> str:
         return lines
 
     rel = np.array(report["B_velocity_rows_relative_error"]) * 100
-    lines = [f"Averaged model along the S (Ts = {report['Ts']} s, {report['samples']} samples) "
+    source = f" of scenario {report['scenario']}" if report.get("scenario") else ""
+    lines = [f"Averaged model along the S{source} (Ts = {report['Ts']} s, {report['samples']} samples) "
              f"vs eqs. (39)-(40), B[4,1] = -0.010626 (ERRATA 1)", ""]
     lines += side_by_side("A", report["A"], report["paper_A"]) + [""]
     lines += side_by_side("B", report["B"], report["paper_B"]) + [""]

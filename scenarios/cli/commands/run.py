@@ -3,15 +3,21 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from scenarios.simulation.build import check_controller_name
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
-                                       scenario_and_seed, status_exit)
+from scenarios.cli.commands.common import (
+    DEFAULT_FOLDER,
+    add_scenario_arguments,
+    say,
+    scenario_and_seed,
+    status_exit,
+)
+from scenarios.cli.progress import Progress
 from scenarios.definition.settings import CONTROLLERS
+from scenarios.output.report import NULL_REASONS, run_json, table
+from scenarios.output.strict_json import dumps
 from scenarios.running.experiment import check_output_path, recording_path, run_one
-from scenarios.output.report import outcome_json, table
+from scenarios.simulation.build import check_controller_name
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -33,10 +39,13 @@ def handle(args: argparse.Namespace) -> int:
         DEFAULT_FOLDER.mkdir(exist_ok=True)
         out = recording_path(DEFAULT_FOLDER, scenario, name, seed)
     check_output_path(out)
-    outcome = run_one(scenario, name, seed, out)
+    progress = Progress(name)
+    try:
+        outcome = run_one(scenario, name, seed, out, progress)
+    finally:
+        progress.finish()
     if args.json:
-        print(json.dumps({"scenario": scenario.name, "seed": seed, "controller": name,
-                          **outcome_json(outcome)}))
+        print(dumps(run_json(scenario, seed, outcome), NULL_REASONS))
     else:
         print(table({name: outcome}))
     say(f"{name}: {outcome.log.status}; recording {outcome.recording}")

@@ -4,13 +4,14 @@ sweep."""
 from __future__ import annotations
 
 import argparse
-import json
 
+from scenarios.output.strict_json import dumps
 from synthesis.plant import GeneralisedPlant, paper_plant
 from synthesis.statefbk import SynthesisResult, design
 from synthesis.sweep import sweep
 
 PLANTS = ["paper", "model"]
+DEFAULT_SCENARIO = "paper-identical"
 METHODS = ["h2", "hinf", "anisotropic"]
 
 
@@ -36,9 +37,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--plant", choices=PLANTS, default="paper",
                         help="paper: eqs. 39-41 with the ERRATA 1 fix; model: our robot's "
                              "model averaged along the S of --scenario")
-    parser.add_argument("--scenario", default="paper-identical", metavar="SCENARIO",
+    parser.add_argument("--scenario", default=None, metavar="SCENARIO",
                         help="with --plant model: the scenario whose S, robot and Ts give the "
-                             "averaged model (default paper-identical)")
+                             f"averaged model (default {DEFAULT_SCENARIO}); refused with --plant paper")
     parser.add_argument("--sweep-a", type=_levels, default=None, metavar="A1,A2,...",
                         help="anisotropic designs at these levels instead of one design")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
@@ -48,11 +49,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def plant_from_args(args: argparse.Namespace) -> GeneralisedPlant:
     """The plant selected by --plant with the weights --qy, --qu."""
     if args.plant == "paper":
+        if args.scenario is not None:
+            raise ValueError(f"--scenario {args.scenario!r}: has no effect with --plant paper (the "
+                             "paper's eqs. 39-41); use --plant model to design on a scenario's robot")
         return paper_plant(qy=args.qy, qu=args.qu)
     if args.plant == "model":
         from scenarios.definition.settings import load_scenario
         from scenarios.simulation.gains import model_plant
-        return model_plant(load_scenario(args.scenario), args.qy, args.qu)
+        return model_plant(load_scenario(args.scenario or DEFAULT_SCENARIO), args.qy, args.qu)
     raise ValueError(f"--plant: must be one of {PLANTS}, got {args.plant!r}")
 
 
@@ -70,17 +74,25 @@ def _summary(result: SynthesisResult) -> str:
         "Kx =", matrix(result.Kx), "Kr =", matrix(result.Kr)])
 
 
+def _echo(args: argparse.Namespace) -> dict:
+    """The inputs of a design, as the JSON output repeats them."""
+    echo = {"plant": args.plant, "qy": args.qy, "qu": args.qu, "a": args.a}
+    if args.plant == "model":
+        echo["scenario"] = args.scenario or DEFAULT_SCENARIO
+    return echo
+
+
 def run(args: argparse.Namespace) -> int:
     plant = plant_from_args(args)
     if args.sweep_a is not None:
         result = sweep(plant, args.sweep_a)
-        print(json.dumps(result.rows()) if args.json else result.table())
+        print(dumps({**_echo(args), "levels": result.rows()}) if args.json else result.table())
         return 0
     result = design(plant, args.method, args.a)
     if args.json:
-        keys = ("method", "a", "gamma", "status", "iterations", "solve_s", "Kx", "Kr", "norms")
+        keys = ("method", "a", "gamma", "status", "iterations", "solve_s", "wall_s", "Kx", "Kr", "norms")
         full = result.as_dict()
-        print(json.dumps({key: full[key] for key in keys}))
+        print(dumps({**_echo(args), **{key: full[key] for key in keys}}))
     else:
         print(_summary(result))
     return 0

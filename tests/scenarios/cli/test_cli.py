@@ -42,7 +42,7 @@ def test_compare_json_has_every_controller_and_the_claims(tmp_path, capsys):
         (["run", "paper-identical", "--controller", "h2", "--seed", "x"], "--seed: invalid int value"),
         (["run", "paper-identical", "--controller", "h2", "--seed", "-3"], "--seed: must be an integer >= 0"),
         (["run", "paper-identical", "--controller", "h2", "--out", "/no/such/dir/a.rrd"], "does not exist"),
-        (["compare", "paper-identical", "--out", "/no/such/dir"], "folder does not exist"),
+        (["compare", "paper-identical", "--out", "/dev/null/dir"], "cannot create the folder"),
         (["synth", "--method", "h2", "--qy", "-1"], "Qy"),
     ],
 )
