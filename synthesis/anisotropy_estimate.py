@@ -96,9 +96,9 @@ def estimate_mean_anisotropy(samples: np.ndarray, segment: int | None = None
     samples : ndarray, shape (N,) or (N, m)
         The sequence, one row per sample (a 1-D array is one channel).
     segment : int, optional
-        Welch segment length L, even, with ``2 m <= L <= N / 4`` (at least 7 overlapping
-        segments, and more segments than channels so that S_hat is invertible); default
-        :func:`default_segment`.
+        Welch segment length L, even, ``4 <= L <= N / 4`` (at least 7 overlapping segments),
+        and giving at least 2 m segments (S_hat invertible, the Wishart correction defined);
+        default :func:`default_segment`.
 
     Returns
     -------
@@ -125,15 +125,18 @@ def estimate_mean_anisotropy(samples: np.ndarray, segment: int | None = None
     L = default_segment(N) if segment is None else segment
     if isinstance(L, bool) or not isinstance(L, (int, np.integer)) or L % 2:
         raise ValueError(f"segment: must be an even integer, got {segment!r}")
-    if not 2 * m <= L <= N // 4:
-        raise ValueError(f"segment: {L} must lie in [{2 * m}, {N // 4}] (2 m <= L <= N / 4 "
-                         f"for N = {N}, m = {m})")
+    if not 4 <= L <= N // 4:
+        raise ValueError(f"segment: {L} must lie in [4, {N // 4}] (4 <= L <= N / 4 for "
+                         f"N = {N})")
     L = int(L)
     step = L // 2
+    K = (N - L) // step + 1
+    if K < 2 * m:
+        raise ValueError(f"segment: {L} gives {K} segments, fewer than 2 m = {2 * m} for "
+                         f"{m} channels; use a shorter segment or more samples")
     x = x - x.mean(axis=0)
     window = _hann(L)
     frames = sliding_window_view(x, L, axis=0)[::step]          # (K, m, L)
-    K = frames.shape[0]
     spectra = np.fft.rfft(frames * window, axis=2)              # (K, m, L/2 + 1)
     S = np.einsum("kif,kjf->fij", spectra, spectra.conj()) / K  # (L/2 + 1, m, m)
     weights = np.full(L // 2 + 1, 2.0)

@@ -64,7 +64,8 @@ def test_default_segment_range() -> None:
     (np.full((1000, 2), np.nan), None, "samples: entries must be finite"),
     (np.ones((1000, 2)), 15, "segment: must be an even integer"),
     (np.ones((1000, 2)), 400, r"segment: 400 must lie in \[4, 250\]"),
-    (np.ones((1000, 4)), 6, r"segment: 6 must lie in \[8, 250\]"),
+    (np.ones((1000, 2)), 2, r"segment: 2 must lie in \[4, 250\]"),
+    (np.ones((1000, 8)), 250, "segment: 250 gives 7 segments, fewer than 2 m = 16 for 8"),
 ])
 def test_bad_input_is_rejected(samples: np.ndarray, segment: int | None, message: str) -> None:
     with pytest.raises(ValueError, match=message):
