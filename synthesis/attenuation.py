@@ -329,7 +329,8 @@ def compare_loops(loops: Mapping[str, StateSpace], disturbance: DisturbanceSpec 
     dt = next(iter(loops.values())).dt
     shape_seed, noise_seed = np.random.SeedSequence(int(seed)).spawn(2)
     if isinstance(disturbance, ShapingFilter):
-        shaping, kind, label = disturbance, disturbance.kind, disturbance.kind
+        shaping, kind = disturbance, disturbance.kind
+        label = f"anisotropic:{shaping.level:g}" if kind == "anisotropic" else kind
     else:
         shaping = disturbance.shaping_filter(loops, m_w, np.random.default_rng(shape_seed), dt)
         kind, label = disturbance.kind, str(disturbance)

@@ -25,9 +25,12 @@ The family of :func:`anisotropic_filter`. A shape is a stable, minimum-phase, sq
    ``[0, U_MAX]``;
 3. if a pole of ``H`` sets ``r``, ``||G_t||_2 -> inf`` as ``u -> 1`` (monotone convergence of
    the series to the H2 norm of a system with a pole on the circle) and every level is
-   reachable in exact arithmetic; the filters stop at ``u = U_MAX`` (pole radius ``1 - 1e-9``,
-   beyond which no finite sample shows the level), so the reachable range is
-   ``[0, A(U_MAX)]``; levels beyond it raise a ValueError naming that range.
+   reachable in exact arithmetic. The filters stop at ``u = U_MAX`` (pole radius
+   ``1 - 1e-9``: a correlation time of 1e9 samples, longer than any sequence that could show
+   the level), so the reachable range is ``[0, A(U_MAX)]`` (about 10 for one channel of
+   order 1). If a zero sets ``r``, ``A`` stays bounded (a zero on the circle is harmless to
+   the H2 norm) and the range is ``[0, A(U_MAX)]`` as well. Levels beyond the range raise a
+   ValueError naming it.
 
 The random shape is an all-pole (vector autoregressive) model ``w_k = sum_i Phi_i w_{k-i} +
 e_k`` with Gaussian ``Phi_i`` scaled so its companion matrix has spectral radius 1: all its

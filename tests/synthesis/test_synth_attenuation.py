@@ -54,8 +54,9 @@ def test_white_noise_gain_is_h2_norm_over_sqrt_mw(designs, weights: str) -> None
     assert c.best() == "h2"   # H2 attenuates white noise best, as it must
 
 
-@pytest.mark.parametrize("weights", list(WEIGHTS))
-@pytest.mark.parametrize("source", DESIGNS)
+@pytest.mark.parametrize("weights, source", [
+    *(("identical", source) for source in DESIGNS), ("best", "anisotropic"),
+    *(pytest.param("best", source, marks=pytest.mark.slow) for source in ("h2", "hinf"))])
 def test_worst_case_gain_is_the_anisotropic_norm_and_bounds_all(designs, weights: str,
                                                                 source: str) -> None:
     plant, gains = designs[weights]
@@ -90,7 +91,7 @@ def test_a_given_shaping_filter_drives_the_loops(designs) -> None:
     shape = StateSpace(0.8 * np.eye(6), np.eye(6), 0.5 * np.eye(6), np.eye(6), plant.Ts)
     f = anisotropic_filter(0.5, shape=shape)
     c = compare_loops(loops, f, 20_000, seed=1)
-    assert (c.disturbance.kind, c.disturbance.spec) == ("anisotropic", "anisotropic")
+    assert (c.disturbance.kind, c.disturbance.spec) == ("anisotropic", "anisotropic:0.5")
     assert c.disturbance.mean_anisotropy == pytest.approx(0.5, rel=1e-10)
     for r in c.designs.values():
         assert r.level == 0.5 and r.expected_power_gain <= r.anisotropic_norm
@@ -140,7 +141,8 @@ def test_blockwise_driving_equals_the_joint_system(designs) -> None:
 
 def test_sweep_points_lie_on_the_norm_curves_and_the_order_flips(designs) -> None:
     plant, gains = designs["identical"]
-    s = sweep_worst_case(plant, [0.25, 3.0], 0.25, 40_000, seed=6, gains=gains)
+    s = sweep_worst_case(plant, [0.25, 3.0], 0.25, 40_000, seed=6, gains=gains,
+                         curve_points=7)
     for (level, source), c in s.points.items():
         on_curve = s.curves[source][s.curve_levels.index(level)]
         assert c.designs[source].expected_power_gain == pytest.approx(on_curve, rel=1e-8)
