@@ -5,7 +5,8 @@ The recursion ``x+ = A x + B u, y = C x + D u`` runs in the complex Schur basis 
 ``xi_i+ = T_ii xi_i + (U^H B u)_i + sum_{j > i} T_ij xi_j``, solved last coordinate first, each
 by one first-order ``scipy.signal.lfilter`` call (a loop in C). A unitary change of basis is
 backward stable, unlike a diagonalisation of a non-normal A. Cost: n lfilter calls plus
-O(N n^2) vector work; 2e5 samples of a 12-state filter take a few tens of ms.
+O(N n^2) vector work; 2e5 samples of a 12-state, 6-channel filter take about 0.13 s of
+CPU (``benchmarks/attenuation.py``).
 """
 
 from __future__ import annotations
