@@ -17,6 +17,18 @@ How it is computed (same numbers as eq. 15, fewer flops):
   (4 Np x 4 Np) normal matrix of eq. 15 and has the same condition number.
 - S inherits the Toeplitz structure: S[a, b] = S[a-1, b-1] + G~_a G~_b', so it is accumulated
   along its block diagonals from the rank-4 product of the first block column.
+
+Options beyond the paper (all off by default, which leaves every result bit-identical):
+- ``constrained``: the torques obey a box |u| <= torque_limit and a rate bound
+  |u_{k+j} - u_{k+j-1}| <= torque_rate_limit Ts over the horizon (controllers.horizon_qp).
+  The closed form gives the whole unconstrained plan U_k = Q_U^-1 G~' z; if it meets every
+  bound it is the constrained minimiser too (the QP is convex) and is returned as it is;
+  otherwise daqp solves the QP, warm-started from the previous active set.
+- ``model = "jacobian"``: the model is the exact discrete Jacobian of the closed-chain
+  dynamics at (x_k, u_{k-1}) (robot.jacobian), an affine prediction
+  x_{j+1} = A x_j + B u_j + d with d = F(x_k, u_{k-1}) - A x_k - B u_{k-1}, where F is the
+  discrete map of the affine model over Ts. The free response of eq. 12 gains the term
+  sum_{m<i} C A^m d; G_p,k is unchanged in form.
 """
 
 from __future__ import annotations
@@ -29,10 +41,17 @@ import numpy as np
 from scipy.linalg import lapack
 
 from controllers.base import NU, NX, NY, check_step_inputs
+from controllers.horizon_qp import HorizonQP, block_toeplitz
 from robot.kinematics import all_finite
 
 Linearise = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 """(y, y') -> (A (6, 6), B (6, 4)), the discrete model of eqs. 37-38 at the configured Ts."""
+
+AffineLinearise = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+"""(y, y', u_{k-1}) -> (A (6, 6), B (6, 4), x_{k+1} (6,)) for model = "jacobian": the Jacobians of
+the discrete map at (x_k, u_{k-1}) and its value F(x_k, u_{k-1}) (robot.jacobian)."""
+
+MODELS = ("sdc", "jacobian")
 
 Weight = Union[float, tuple[tuple[float, ...], ...]]
 """A square-root weight of eq. 9: q (meaning q I) or a symmetric positive-definite matrix."""
@@ -69,6 +88,10 @@ class MPCSettings:
     Qy: Weight = 0.05          # square-root output weight Q_y (eq. 9)
     Qu: Weight = 1e-4          # square-root input weight Q_u (eq. 9)
     preview: bool = False      # True: R_{k+1} = (r_{k+1}, ..., r_{k+Np}); False: r_{k+j} = r_{k+1}
+    constrained: bool = False  # True: solve the box / rate constrained horizon QP (horizon_qp)
+    torque_limit: float | tuple[float, ...] | None = None       # |u_i| bound [N m], one or one per drive
+    torque_rate_limit: float | tuple[float, ...] | None = None  # |u_k - u_{k-1}| / Ts bound [N m/s]
+    model: str = "sdc"         # "sdc": eqs. 37-38; "jacobian": exact discrete Jacobian (robot.jacobian)
 
     def __post_init__(self) -> None:
         if isinstance(self.Ts, bool) or not isinstance(self.Ts, (int, float)) or not (
@@ -84,6 +107,31 @@ class MPCSettings:
         object.__setattr__(self, "preview", bool(self.preview))
         object.__setattr__(self, "Qy", square_root_weight("MPCSettings.Qy", self.Qy, NY))
         object.__setattr__(self, "Qu", square_root_weight("MPCSettings.Qu", self.Qu, NU))
+        if not isinstance(self.constrained, (bool, np.bool_)):
+            raise ValueError(f"MPCSettings.constrained = {self.constrained!r}: must be True or False")
+        object.__setattr__(self, "constrained", bool(self.constrained))
+        for name in ("torque_limit", "torque_rate_limit"):
+            object.__setattr__(self, name, _per_drive(f"MPCSettings.{name}", getattr(self, name)))
+        if self.constrained and self.torque_limit is None and self.torque_rate_limit is None:
+            raise ValueError("MPCSettings.constrained = True: needs torque_limit or torque_rate_limit (both None)")
+        if self.model not in MODELS:
+            raise ValueError(f"MPCSettings.model = {self.model!r}: must be one of {list(MODELS)}")
+
+
+def _per_drive(field: str, value: object) -> tuple[float, ...] | None:
+    """None, or a bound > 0 for all drives (a scalar) or one per drive (4 values), as 4 floats."""
+    if value is None:
+        return None
+    allowed = f"must be None, a finite number > 0 or {NU} of them (one per drive)"
+    if isinstance(value, (bool, str)):
+        raise ValueError(f"{field} = {value!r}: {allowed}")
+    try:
+        arr = np.broadcast_to(np.asarray(value, dtype=float), (NU,))
+    except (TypeError, ValueError):
+        raise ValueError(f"{field} = {value!r}: {allowed}") from None
+    if np.ndim(value) > 1 or not (np.isfinite(arr).all() and (arr > 0.0).all()):
+        raise ValueError(f"{field} = {value!r}: {allowed}")
+    return tuple(float(v) for v in arr)
 
 
 def predictions(A: np.ndarray, B: np.ndarray, X: np.ndarray, horizon: int) -> tuple[np.ndarray, np.ndarray]:
@@ -170,14 +218,37 @@ def _check_model(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 class MPC:
-    """Predictive controller re-linearised at the measured state every step (eqs. 15-19, 37-38)."""
+    """Predictive controller re-linearised at the measured state every step (eqs. 15-19, 37-38).
 
-    def __init__(self, settings: MPCSettings, linearise: Linearise, name: str = "MPC") -> None:
+    ``linearise`` is a :data:`Linearise` for ``model = "sdc"`` and an :data:`AffineLinearise`
+    for ``model = "jacobian"``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from synthesis.plant import PAPER_A, PAPER_B
+    >>> s = MPCSettings(horizon=10, constrained=True, torque_limit=0.5)
+    >>> mpc = MPC(s, lambda y, yd: (PAPER_A, PAPER_B))
+    >>> u = mpc.step(np.zeros(6), np.full((2, 3), 0.01))
+    >>> bool(np.abs(u).max() <= 0.5), mpc.diagnostics()["bounds_active"]
+    (True, 1.0)
+    """
+
+    def __init__(self, settings: MPCSettings, linearise: Linearise | AffineLinearise, name: str = "MPC") -> None:
         self.settings = settings
         self.name = name
         self._linearise = linearise
         self._weights = _Weights(settings.Qy, settings.Qu)
         self._normal = _DualNormal(settings.horizon)
+        self._qp = None
+        if settings.constrained:
+            rate = None if settings.torque_rate_limit is None else np.array(settings.torque_rate_limit) * settings.Ts
+            limit = None if settings.torque_limit is None else np.array(settings.torque_limit)
+            self._qp = HorizonQP(settings.horizon, limit, rate)
+            Qu = settings.Qu * np.eye(NU) if isinstance(settings.Qu, float) else np.asarray(settings.Qu)
+            self._Qu_blocks = np.kron(np.eye(settings.horizon), Qu)      # Q_U (eq. 9)
+        self._u_prev = np.zeros(NU)
+        self._bounds_active = False
 
     @property
     def horizon(self) -> int:
@@ -185,32 +256,71 @@ class MPC:
         return self.settings.horizon if self.settings.preview else 1
 
     def reset(self) -> None:
-        """MPC keeps nothing between steps."""
+        """Forget the last torque u_{k-1} (back to 0) and the QP's active set."""
+        self._u_prev = np.zeros(NU)
+        self._bounds_active = False
+        if self._qp is not None:
+            self._qp.reset()
 
     def diagnostics(self) -> dict[str, float]:
-        return {}
+        """Constrained: whether a bound was active at this step's solution (1.0 / 0.0) and how many."""
+        if self._qp is None:
+            return {}
+        return {"bounds_active": float(self._bounds_active),
+                "active_bounds": float(self._qp.active if self._bounds_active else 0)}
 
     def step(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
         x, r = check_step_inputs(x, r, self.horizon)
-        A, B = self.model(x)
-        return self.solve(A, B, x, r)
+        A, B, d = self.model(x)
+        u = self._control(A, B, d, x, r)
+        self._u_prev = u
+        return u
 
-    def model(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(A_k, B_k) at the state x_k = (y_k, y'_k) (eqs. 37-38)."""
-        return _check_model(*self._linearise(x[:NY], x[NY:]))
+    def _control(self, A: np.ndarray, B: np.ndarray, d: np.ndarray | None, x: np.ndarray, r: np.ndarray
+                 ) -> np.ndarray:
+        """u_k for the step's model; the tuned MPC adds its weight update here."""
+        return self.solve(A, B, x, r, d=d)
+
+    def model(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """(A_k, B_k, d_k) at the state x_k = (y_k, y'_k): eqs. 37-38 with d_k = None ("sdc"), or
+        the Jacobians at (x_k, u_{k-1}) with d_k = F(x_k, u_{k-1}) - A_k x_k - B_k u_{k-1} ("jacobian")."""
+        if self.settings.model == "sdc":
+            return (*_check_model(*self._linearise(x[:NY], x[NY:])), None)
+        A, B, x_next = self._linearise(x[:NY], x[NY:], self._u_prev)
+        A, B = _check_model(A, B)
+        x_next = np.asarray(x_next, dtype=float)
+        if x_next.shape != (NX,) or not all_finite(x_next):
+            raise ValueError(f"model x_(k+1) has shape {x_next.shape}: must be a finite ({NX},) state")
+        return A, B, x_next - A @ x - B @ self._u_prev
 
     def solve(self, A: np.ndarray, B: np.ndarray, x: np.ndarray, r: np.ndarray,
-              Qy: np.ndarray | None = None) -> np.ndarray:
+              Qy: np.ndarray | None = None, d: np.ndarray | None = None) -> np.ndarray:
         """u_k = M K_R,k (R_{k+1} - F_p,k x_k) for the model (A, B) (eqs. 15-19); Qy overrides Q_y
-        (a matrix, or the vector of a diagonal one)."""
+        (a matrix, or the vector of a diagonal one); d is the affine term of the model
+        x_{j+1} = A x_j + B u_j + d (None: linear). Constrained: the first move of the QP's plan."""
         Np = self.settings.horizon
         weights = self._weights if Qy is None else _Weights(Qy, self._weights.Qu)
-        G, Fx = predictions(A, B, x[:, None], Np)                                  # eq. 12
+        if d is None:
+            G, Fx = predictions(A, B, x[:, None], Np)                              # eq. 12
+            free = Fx[:, :, 0]                                                     # F_p,k x_k
+        else:
+            G, Fx = predictions(A, B, np.column_stack((x, d)), Np)
+            free = Fx[:, :, 0] + np.cumsum(np.vstack((d[:NY], Fx[:-1, :, 1])), axis=0)   # + sum C A^m d
         R = r[1:] if self.settings.preview else r[1]   # R_{k+1}; without preview r_{k+j} = r_{k+1}, ERRATA 10
-        e = weights.outputs((R - Fx[:, :, 0])[:, :, None]).ravel()               # Q_Y (R_{k+1} - F_p,k x_k)
+        e = weights.outputs((R - free)[:, :, None]).ravel()                       # Q_Y (R_{k+1} - F_p,k x_k)
         g = weights.markov(G)                                                      # G~ = Q_Y G_p,k Q_U^-1
         z = self._normal.solve(self._normal.factor(g), e)                         # (G~ G~' + I)^-1 e~
-        return weights.input(g.T @ z)                                              # u_k = Q_u^-1 M G~' z
+        u = weights.input(g.T @ z)                                                 # u_k = Q_u^-1 M G~' z
+        if self._qp is None:
+            return u
+        g_full = block_toeplitz(g, Np)
+        plan = weights.input((g_full.T @ z).reshape(Np, NU).T).T.ravel()          # U_k = Q_U^-1 G~' z
+        plan[:NU] = u
+        self._bounds_active = not self._qp.feasible(plan, self._u_prev)
+        if not self._bounds_active:
+            self._qp.reset()                   # the unconstrained plan is the QP's minimiser
+            return u
+        return self._qp.solve(g_full, e, self._Qu_blocks, self._u_prev)[:NU]
 
 
 def constant_reference_gains(settings: MPCSettings, A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import NY, check_step_inputs
+from controllers.base import NY
 from controllers.mpc import MPC, Linearise, MPCSettings
 
 
@@ -85,17 +85,18 @@ class TunedMPC(MPC):
         self.reset()
 
     def reset(self) -> None:
+        super().reset()
         self._variance = np.full(NY, self.tuning.nominal_error_std**2)   # diagonal of C_y
         self._q = np.full(NY, self.tuning.q_y_nominal)
         self._predicted: np.ndarray | None = None                         # yhat_k from step k-1
 
-    def step(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
-        x, r = check_step_inputs(x, r, self.horizon)
-        A, B = self.model(x)
+    def _control(self, A: np.ndarray, B: np.ndarray, d: np.ndarray | None, x: np.ndarray, r: np.ndarray
+                 ) -> np.ndarray:
         if self._predicted is not None:
             self._update(x[:NY] - self._predicted)
-        u = self.solve(A, B, x, r, Qy=self._q)                             # diagonal Q_y
-        self._predicted = (A @ x + B @ u)[:NY]                             # C (A_k x_k + B_k u_k)
+        u = self.solve(A, B, x, r, Qy=self._q, d=d)                        # diagonal Q_y
+        predicted = A @ x + B @ u                                          # C (A_k x_k + B_k u_k (+ d_k))
+        self._predicted = (predicted if d is None else predicted + d)[:NY]
         return u
 
     def _update(self, error: np.ndarray) -> None:
@@ -112,7 +113,7 @@ class TunedMPC(MPC):
         self._variance, self._q = np.array(variance), np.array(q)
 
     def diagnostics(self) -> dict[str, float]:
-        """Current diagonal of Q_y and the RMS one-step prediction-error std."""
+        """Current diagonal of Q_y, the RMS one-step prediction-error std (and MPC's bound flags)."""
         q_x, q_y, q_psi = self._q.tolist()
         return {"q_y_x": q_x, "q_y_y": q_y, "q_y_psi": q_psi,
-                "prediction_error_std": math.sqrt(sum(self._variance.tolist()) / NY)}
+                "prediction_error_std": math.sqrt(sum(self._variance.tolist()) / NY), **super().diagnostics()}

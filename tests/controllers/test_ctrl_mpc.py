@@ -6,25 +6,7 @@ import numpy as np
 import pytest
 
 from controllers import MPC, Controller, MPCSettings, constant_reference_gains
-
-C = np.hstack([np.eye(3), np.zeros((3, 3))])
-
-
-def naive_first_move(s: MPCSettings, A, B, x, r) -> np.ndarray:
-    """Eq. 15 with explicit F_p,k, G_p,k (eq. 12), Q_Y, Q_U and np.linalg.solve."""
-    Np = s.horizon
-    F = np.vstack([C @ np.linalg.matrix_power(A, i) for i in range(1, Np + 1)])
-    G = np.zeros((3 * Np, 4 * Np))
-    for i in range(Np):
-        for j in range(i + 1):
-            G[3 * i:3 * i + 3, 4 * j:4 * j + 4] = C @ np.linalg.matrix_power(A, i - j) @ B
-    QY = np.kron(np.eye(Np), np.asarray(s.Qy) * (np.eye(3) if np.ndim(s.Qy) == 0 else 1.0))
-    QU = np.kron(np.eye(Np), np.asarray(s.Qu) * (np.eye(4) if np.ndim(s.Qu) == 0 else 1.0))
-    R = (r[1:] if s.preview else np.tile(r[1], (Np, 1))).ravel()
-    W = QY.T @ QY
-    U = np.linalg.solve(G.T @ W @ G + QU.T @ QU, G.T @ W @ (R - F @ x))
-    return U[:4]                                                   # M U_k (eq. 16)
-
+from naive_mpc import naive_first_move
 
 def _spd(rng, n, scale):
     M = rng.standard_normal((n, n))

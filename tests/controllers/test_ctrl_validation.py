@@ -20,6 +20,14 @@ from controllers import MPC, MPCSettings, StaticFeedback, TunedMPC, TunedMPCSett
     ({"Qu": np.ones((4, 4))}, r"MPCSettings.Qu = .*positive-definite \(4, 4\)"),
     ({"Qu": "big"}, r"MPCSettings.Qu = 'big': must be a finite scalar > 0"),
     ({"preview": "yes"}, r"MPCSettings.preview = 'yes': must be True or False"),
+    ({"constrained": 1}, r"MPCSettings.constrained = 1: must be True or False"),
+    ({"constrained": True}, r"MPCSettings.constrained = True: needs torque_limit or torque_rate_limit"),
+    ({"torque_limit": -1.0}, r"MPCSettings.torque_limit = -1.0: must be None, a finite number > 0 or 4 of them"),
+    ({"torque_limit": (1.0, 2.0, 3.0)}, r"MPCSettings.torque_limit = \(1.0, 2.0, 3.0\): must be None, a finite"),
+    ({"torque_limit": True}, r"MPCSettings.torque_limit = True: must be None"),
+    ({"torque_rate_limit": float("inf")}, r"MPCSettings.torque_rate_limit = inf: must be None, a finite number > 0"),
+    ({"torque_rate_limit": [[1.0] * 4]}, r"MPCSettings.torque_rate_limit = \[\[1.0, 1.0, 1.0, 1.0\]\]: must be"),
+    ({"model": "exact"}, r"MPCSettings.model = 'exact': must be one of \['sdc', 'jacobian'\]"),
 ])
 def test_bad_mpc_settings(kwargs, match):
     with pytest.raises(ValueError, match=match):
@@ -39,6 +47,12 @@ def test_bad_mpc_settings(kwargs, match):
 def test_bad_tuned_settings(kwargs, match):
     with pytest.raises(ValueError, match=match):
         TunedMPCSettings(**kwargs)
+
+
+def test_torque_bounds_are_stored_per_drive():
+    s = MPCSettings(constrained=True, torque_limit=2, torque_rate_limit=(10, 20, 30, 40))
+    assert s.torque_limit == (2.0, 2.0, 2.0, 2.0) and s.torque_rate_limit == (10.0, 20.0, 30.0, 40.0)
+    assert hash(s) == hash(MPCSettings(constrained=True, torque_limit=2.0, torque_rate_limit=[10, 20, 30, 40]))
 
 
 def test_matrix_weight_is_stored_immutably():
