@@ -13,8 +13,8 @@ from controllers.mpc import _Weights, predictions
 
 TARGET = np.array([0.01, -0.005, 0.02])          # a step the paper plant answers with |u| up to 4.3 N m
 QP_AGREEMENT = 1e-8                              # N m: daqp against Clarabel at tolerances 1e-12
-LIMITS = [dict(torque_limit=0.5), dict(torque_rate_limit=20.0),
-          dict(torque_limit=(0.5, 1.0, 0.8, 2.0), torque_rate_limit=30.0)]
+LIMITS = [{"torque_limit": 0.5}, {"torque_rate_limit": 20.0},
+          {"torque_limit": (0.5, 1.0, 0.8, 2.0), "torque_rate_limit": 30.0}]
 
 
 def closed_loop(mpc, A, B, steps=40):

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from naive_mpc import naive_first_move
 
 from controllers import MPC, Controller, MPCSettings, constant_reference_gains
-from naive_mpc import naive_first_move
 
 def _spd(rng, n, scale):
     M = rng.standard_normal((n, n))
