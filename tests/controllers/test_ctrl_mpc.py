@@ -8,6 +8,7 @@ from naive_mpc import naive_first_move
 
 from controllers import MPC, Controller, MPCSettings, constant_reference_gains
 
+
 def _spd(rng, n, scale):
     M = rng.standard_normal((n, n))
     return scale * (np.eye(n) + 0.2 * (M + M.T) / np.sqrt(n))
@@ -101,3 +102,43 @@ def test_mpc_is_a_controller(paper_linearise):
         assert mpc.horizon == horizon and mpc.name == "MPC" and mpc.diagnostics() == {}
         mpc.reset()
         assert mpc.step(np.zeros(6), np.zeros((horizon + 1, 3))) == pytest.approx(np.zeros(4), abs=0)
+
+
+def test_jacobian_model_predicts_affinely(paper_model):
+    """model = "jacobian": x_{j+1} = A x_j + B u_j + d with d = x_{k+1} - A x_k - B u_{k-1} from the
+    model's (A, B, x_{k+1}); eq. 15 with the free response F_p,k x_k + sum_m C A^m d."""
+    A, B = paper_model
+    d0 = np.array([1e-4, -2e-4, 5e-4, 1e-3, 0.0, -2e-3])      # a drift the linear model lacks
+    seen = []
+
+    def affine(y, yd, u_prev):
+        seen.append(u_prev.copy())
+        x = np.r_[y, yd]
+        return A, B, A @ x + B @ u_prev + d0
+    for preview in (False, True):
+        s = MPCSettings(horizon=8, preview=preview, model="jacobian")
+        mpc = MPC(s, affine)
+        rng = np.random.default_rng(5)
+        x, r = 1e-2 * rng.standard_normal(6), 1e-2 * rng.standard_normal((mpc.horizon + 1, 3))
+        u0 = mpc.step(x, r)
+        u1 = mpc.step(x, r)
+        np.testing.assert_array_equal(seen[-2], np.zeros(4))   # after construction: u_(k-1) = 0
+        np.testing.assert_array_equal(seen[-1], u0)            # then the torque applied last
+        # the drift enters the free response: the same law as a linear model tracking R - sum C A^m d
+        drift = np.cumsum([(np.linalg.matrix_power(A, m) @ d0)[:3] for m in range(s.horizon)], axis=0)
+        shifted = np.vstack((r[:1], (r[1:] if preview else np.tile(r[1], (s.horizon, 1))) - drift))
+        expected = naive_first_move(MPCSettings(horizon=8, preview=True), A, B, x, shifted)
+        assert np.linalg.norm(u1 - expected) <= 1e-10 * np.linalg.norm(expected)
+        mpc.reset()
+        mpc.step(x, r)
+        np.testing.assert_array_equal(seen[-1], np.zeros(4))   # reset forgets u_(k-1)
+
+
+def test_jacobian_model_without_drift_is_the_linear_law(paper_model, paper_linearise):
+    A, B = paper_model
+    linear = MPC(MPCSettings(preview=True), paper_linearise)
+    affine = MPC(MPCSettings(preview=True, model="jacobian"),
+                 lambda y, yd, u: (A, B, A @ np.r_[y, yd] + B @ u))
+    x, r = np.full(6, 1e-3), np.full((11, 3), 0.01)
+    u = linear.step(x, r)
+    assert np.linalg.norm(affine.step(x, r) - u) <= 1e-12 * np.linalg.norm(u)
