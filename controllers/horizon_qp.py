@@ -50,6 +50,21 @@ def block_toeplitz(g: np.ndarray, horizon: int) -> np.ndarray:
     return full
 
 
+class ToeplitzTranspose:
+    """G~' z (Np, 4) without forming G~: block j is sum_m g_m' z_{j+m}, one product of the Hankel
+    stack of z (a fixed strided view of a zero-padded buffer, (Np, 3 Np)) with g (3 Np, 4)."""
+
+    def __init__(self, horizon: int, rows: int = 3) -> None:
+        self._padded = np.zeros((2 * horizon, rows))     # z, then zeros
+        step = self._padded.strides[0]
+        self._hankel = np.lib.stride_tricks.as_strided(self._padded, (horizon, rows * horizon), (step, step // rows),
+                                                       writeable=False)
+
+    def __call__(self, g: np.ndarray, z: np.ndarray) -> np.ndarray:
+        self._padded[:self._hankel.shape[0]] = z.reshape(self._hankel.shape[0], -1)
+        return self._hankel @ g
+
+
 class HorizonQP:
     """Box- and rate-constrained horizon QP of the MPC, solved by daqp with a warm start.
 
@@ -65,6 +80,7 @@ class HorizonQP:
         # rate rows: D U with (D U)_0 = u_k, (D U)_j = u_{k+j} - u_{k+j-1}
         self._difference = np.eye(n) - np.eye(n, k=-NU) if rate_step is not None else np.zeros((0, n))
         self._sense = np.zeros(n + self._difference.shape[0], dtype=np.intc)
+        self._before = np.zeros(n)
         self.active = 0                        # constraints active at the last solution
 
     def reset(self) -> None:
@@ -73,12 +89,14 @@ class HorizonQP:
 
     def feasible(self, U: np.ndarray, u_prev: np.ndarray) -> bool:
         """Does U (4 Np,) meet every bound (exactly, no tolerance)?"""
-        if np.any(np.abs(U) > self._upper):
+        if (abs(U) > self._upper).any():
             return False
         if self._rate is None:
             return True
-        delta = np.diff(U.reshape(-1, NU), axis=0, prepend=u_prev[None]).ravel()    # u_{k+j} - u_{k+j-1}
-        return not np.any(np.abs(delta) > self._rate)
+        before = self._before                            # u_{k+j-1}
+        before[:NU] = u_prev
+        before[NU:] = U[:-NU]
+        return not (abs(U - before) > self._rate).any()
 
     def solve(self, g_full: np.ndarray, e: np.ndarray, Qu: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
         """Minimiser U (4 Np,) [N m] of J subject to the bounds.

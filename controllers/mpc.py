@@ -41,7 +41,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from controllers.base import NU, NX, NY, check_step_inputs
-from controllers.horizon_qp import HorizonQP, block_toeplitz
+from controllers.horizon_qp import HorizonQP, ToeplitzTranspose, block_toeplitz
 from robot.kinematics import all_finite
 
 Linearise = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -247,6 +247,7 @@ class MPC:
             self._qp = HorizonQP(settings.horizon, limit, rate)
             Qu = settings.Qu * np.eye(NU) if isinstance(settings.Qu, float) else np.asarray(settings.Qu)
             self._Qu_blocks = np.kron(np.eye(settings.horizon), Qu)      # Q_U (eq. 9)
+            self._plan = ToeplitzTranspose(settings.horizon)
         self._u_prev = np.zeros(NU)
         self._bounds_active = False
 
@@ -313,14 +314,13 @@ class MPC:
         u = weights.input(g.T @ z)                                                 # u_k = Q_u^-1 M G~' z
         if self._qp is None:
             return u
-        g_full = block_toeplitz(g, Np)
-        plan = weights.input((g_full.T @ z).reshape(Np, NU).T).T.ravel()          # U_k = Q_U^-1 G~' z
+        plan = weights.input(self._plan(g, z).T).T.ravel()                         # U_k = Q_U^-1 G~' z
         plan[:NU] = u
         self._bounds_active = not self._qp.feasible(plan, self._u_prev)
         if not self._bounds_active:
             self._qp.reset()                   # the unconstrained plan is the QP's minimiser
             return u
-        return self._qp.solve(g_full, e, self._Qu_blocks, self._u_prev)[:NU]
+        return self._qp.solve(block_toeplitz(g, Np), e, self._Qu_blocks, self._u_prev)[:NU]
 
 
 def constant_reference_gains(settings: MPCSettings, A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -5,10 +5,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from naive_mpc import cvxpy_plan, naive_plan
+from naive_mpc import cvxpy_plan, horizon_matrices, naive_plan
 
 from controllers import MPC, MPCSettings, TunedMPC, TunedMPCSettings
-from controllers.horizon_qp import PRIMAL_TOL, HorizonQP, block_toeplitz
+from controllers.horizon_qp import (
+    PRIMAL_TOL,
+    HorizonQP,
+    ToeplitzTranspose,
+    block_toeplitz,
+)
 from controllers.mpc import _Weights, predictions
 
 TARGET = np.array([0.01, -0.005, 0.02])          # a step the paper plant answers with |u| up to 4.3 N m
@@ -28,6 +33,20 @@ def closed_loop(mpc, A, B, steps=40):
         flags.append(mpc.diagnostics().get("bounds_active", 0.0))
         x = A @ x + B @ u
     return np.array(xs), np.array(us), np.array(flags), r
+
+
+@pytest.mark.parametrize("horizon", [1, 4, 10])
+def test_full_scaled_prediction_matrix_and_its_transpose_product(horizon, random_model):
+    """block_toeplitz(g) is Q_Y G_p,k Q_U^-1 written out (eq. 12); G~' z without forming G~ equals it."""
+    A, B = random_model
+    s = MPCSettings(horizon=horizon, Qy=0.05, Qu=1e-4)
+    _, G, QY, QU, _ = horizon_matrices(s, A, B, np.zeros((horizon + 1, 3)))
+    g = _Weights(s.Qy, s.Qu).markov(predictions(A, B, np.zeros((6, 1)), horizon)[0])
+    expected = QY @ G @ np.linalg.inv(QU)
+    np.testing.assert_allclose(block_toeplitz(g, horizon), expected, rtol=1e-13, atol=1e-13 * np.abs(expected).max())
+    z = np.random.default_rng(horizon).standard_normal(3 * horizon)
+    np.testing.assert_allclose(ToeplitzTranspose(horizon)(g, z).ravel(), expected.T @ z,
+                               rtol=1e-12, atol=1e-12 * np.abs(expected.T @ z).max())
 
 
 @pytest.mark.parametrize("preview", [False, True])
