@@ -17,6 +17,7 @@ import dataclasses
 import os
 import statistics
 import sys
+import time
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 _here = os.path.dirname(os.path.abspath(__file__))
@@ -27,13 +28,14 @@ if _root not in sys.path:
 
 import numpy as np                                     # noqa: E402
 
+from benchmarks.controllers import p99                 # noqa: E402
 from controllers import MPC, Controller, TunedMPC      # noqa: E402
 from robot import MovingSlide                          # noqa: E402
 from robot.jacobian import JacobianModel               # noqa: E402
 from scenarios.build import build_controller           # noqa: E402
 from scenarios.config import load_scenario             # noqa: E402
 from scenarios.metrics import run_metrics              # noqa: E402
-from scenarios.loop import simulate                    # noqa: E402
+from scenarios.loop import padded_reference, simulate  # noqa: E402
 from scenarios.reference import scenario_reference     # noqa: E402
 
 MODELS = ("sdc", "jacobian")
@@ -123,6 +125,21 @@ def main(argv: list[str] | None = None) -> None:
                   f"{mean[3]:7.4f} {mean[4]:7.4f} {mean[5]:9.3f} {mean[6]:8.0f}  {status}")
     print("step_us: the closed loop's wall time per step (controller and MuJoCo), mean over the seeds")
     log = simulate(scenario, variant("mpc", scenario, slide, "sdc", args.torque_limit), scenario.seed, slide, reference)
+    for name in ("mpc", "mpc-tuned"):
+        for model in MODELS:
+            controller = variant(name, scenario, slide, model, args.torque_limit)
+            n = controller.horizon
+            windows = padded_reference(log.reference, n)
+            inputs = [(log.measured[k], windows[k:k + n + 1]) for k in range(log.steps)]
+            times = []
+            for _ in range(3):                    # in order (u_(k-1) follows the run), 3 replays
+                controller.reset()
+                for x, r in inputs:
+                    t0 = time.perf_counter_ns()
+                    controller.step(x, r)
+                    times.append((time.perf_counter_ns() - t0) / 1e3)
+            print(f"step latency {name} {model}: median {statistics.median(times):.1f} us, p99 {p99(times):.1f} us "
+                  f"(on the mpc (sdc) run's states, the model evaluation included)")
     horizon = build_controller("mpc", scenario, slide).settings.horizon
     for model, (one, far) in prediction_errors(log, slide, scenario.timing.Ts, horizon).items():
         print(f"prediction error of the {model} model on the mpc (sdc) run's true states, RMS of x, y: "
