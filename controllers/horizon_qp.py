@@ -11,7 +11,8 @@ minimised subject to |u_{k+j}| <= torque_limit (per drive) and, with a rate limi
 
 Scaling: Q_u^2 = 1e-8 puts H's entries near 1e-8, where daqp's absolute tolerances (dual
 1e-12, zero 1e-11) would mean nothing. The QP handed to daqp is J / c with c the mean of
-diag(H) (so the scaled Hessian has unit mean diagonal, trace = 4 Np) and the variables stay
+diag(H) (so the scaled Hessian has unit mean diagonal, trace = 4 Np; with Q_U = q I the
+factor q^2 is left out before that) and the variables stay
 torques in N m, so the primal tolerance (1e-6 default, set here to PRIMAL_TOL) is in N m on
 both the box and the rate rows. The minimiser is unchanged by the scalar c.
 
@@ -31,6 +32,8 @@ flags (1: active upper bound, 3: active lower bound).
 
 from __future__ import annotations
 
+import functools
+
 import daqp
 import numpy as np
 
@@ -43,11 +46,16 @@ _SETTINGS = {"primal_tol": PRIMAL_TOL, "eps_prox": 0.0}   # H is positive defini
 
 def block_toeplitz(g: np.ndarray, horizon: int) -> np.ndarray:
     """G~ (3 Np, 4 Np) from its first block column g (3 Np, 4): G~[a, b] = g_{a-b}, a >= b."""
-    rows = g.shape[0] // horizon
-    full = np.zeros((g.shape[0], NU * horizon))
-    for b in range(horizon):
-        full[rows * b:, NU * b:NU * b + NU] = g[:rows * (horizon - b)]
-    return full
+    rows = g.shape[0]
+    padded = np.zeros((2 * rows, NU))                  # zeros, then g: row a - 3 b (+ 3 Np) of it
+    padded[rows:] = g
+    return padded[_toeplitz_rows(rows, horizon)].reshape(rows, NU * horizon)
+
+
+@functools.cache
+def _toeplitz_rows(rows: int, horizon: int) -> np.ndarray:
+    a, b = np.indices((rows, horizon))
+    return a - (rows // horizon) * b + rows
 
 
 class ToeplitzTranspose:
@@ -98,15 +106,20 @@ class HorizonQP:
         before[NU:] = U[:-NU]
         return not (abs(U - before) > self._rate).any()
 
-    def solve(self, g_full: np.ndarray, e: np.ndarray, Qu: np.ndarray, u_prev: np.ndarray) -> np.ndarray:
+    def solve(self, g_full: np.ndarray, e: np.ndarray, Qu: float | np.ndarray, u_prev: np.ndarray) -> np.ndarray:
         """Minimiser U (4 Np,) [N m] of J subject to the bounds.
 
-        g_full: G~ (3 Np, 4 Np); e: e~ (3 Np,); Qu: Q_U (4 Np, 4 Np) block diagonal.
+        g_full: G~ (3 Np, 4 Np); e: e~ (3 Np,); Qu: Q_U (4 Np, 4 Np) block diagonal, or the q of Q_U = q I.
         """
         n = NU * self.horizon
-        GQ = g_full @ Qu
-        H = GQ.T @ GQ + Qu.T @ Qu                       # Q_U' (G~'G~ + I) Q_U
-        f = -(GQ.T @ e)
+        if isinstance(Qu, float):                       # H = q^2 (G~'G~ + I), f = -q G~' e~
+            H = g_full.T @ g_full
+            H.flat[::n + 1] += 1.0
+            f = -(g_full.T @ e) / Qu
+        else:
+            GQ = g_full @ Qu
+            H = GQ.T @ GQ + Qu.T @ Qu                   # Q_U' (G~'G~ + I) Q_U
+            f = -(GQ.T @ e)
         c = np.trace(H) / n                             # unit mean diagonal after scaling
         H /= c
         f /= c

@@ -245,8 +245,9 @@ class MPC:
             rate = None if settings.torque_rate_limit is None else np.array(settings.torque_rate_limit) * settings.Ts
             limit = None if settings.torque_limit is None else np.array(settings.torque_limit)
             self._qp = HorizonQP(settings.horizon, limit, rate)
-            Qu = settings.Qu * np.eye(NU) if isinstance(settings.Qu, float) else np.asarray(settings.Qu)
-            self._Qu_blocks = np.kron(np.eye(settings.horizon), Qu)      # Q_U (eq. 9)
+            # Q_U (eq. 9): the scalar q of q I, or the block-diagonal matrix
+            self._Qu_blocks = settings.Qu if isinstance(settings.Qu, float) else np.kron(
+                np.eye(settings.horizon), np.asarray(settings.Qu))
             self._plan = ToeplitzTranspose(settings.horizon)
         self._u_prev = np.zeros(NU)
         self._bounds_active = False

@@ -63,9 +63,10 @@ def test_daqp_without_active_bound_equals_closed_form(preview, paper_model):
     g_full = block_toeplitz(weights.markov(G), s.horizon)
     expected = naive_plan(s, A, B, x, r)
     qp = HorizonQP(s.horizon, np.full(4, 1e3 * np.abs(expected).max()), np.full(4, 1e3 * np.abs(expected).max()))
-    U = qp.solve(g_full, e, s.Qu * np.eye(4 * s.horizon), np.zeros(4))
-    assert qp.active == 0
-    assert np.linalg.norm(U - expected) <= 1e-9 * np.linalg.norm(expected)
+    for Qu in (s.Qu, s.Qu * np.eye(4 * s.horizon)):        # the q I fast path and the general Q_U
+        U = qp.solve(g_full, e, Qu, np.zeros(4))
+        assert qp.active == 0
+        assert np.linalg.norm(U - expected) <= 1e-9 * np.linalg.norm(expected)
 
 
 @pytest.mark.parametrize("preview", [False, True])
