@@ -67,3 +67,20 @@ def test_untuned_start_and_reset_equal_plain_mpc(paper_model):
     tuned.reset()
     assert tuned.diagnostics()["q_y_x"] == 0.05
     np.testing.assert_allclose(tuned.step(x, r), plain.step(x, r), rtol=1e-12)
+
+
+def test_affine_model_prediction_includes_its_drift(paper_model):
+    """model = "jacobian": yhat_{k+1} = C (A x_k + B u_k + d_k). On a plant with that drift the
+    prediction is exact, the error stays 0 and Q_y rises to q_y_max; without d it would not."""
+    A, B = paper_model
+    d0 = np.array([2e-4, -1e-4, 3e-4, 0.0, 0.0, 0.0])
+    tuned = TunedMPC(TunedMPCSettings(mpc=MPCSettings(model="jacobian")),
+                     lambda y, yd, u: (A, B, A @ np.r_[y, yd] + B @ u + d0))
+    x, r = np.zeros(6), np.tile([0.01, -0.02, 0.05], (2, 1))
+    for _ in range(200):
+        u = tuned.step(x, r)
+        x = A @ x + B @ u + d0
+    d, t = tuned.diagnostics(), TunedMPCSettings()
+    # every e_k = 0: the estimate only forgets its nominal start, 199 updates
+    assert d["prediction_error_std"] == pytest.approx(t.nominal_error_std * t.forgetting ** (199 / 2), rel=1e-9)
+    assert d["q_y_x"] == d["q_y_y"] == d["q_y_psi"] == TunedMPCSettings().q_y_max
