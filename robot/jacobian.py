@@ -80,7 +80,8 @@ class JacobianModel:
         terms = np.arange(3 * N_CHAINS)
         self._place = (np.stack((2 * (terms // 3), 2 * (terms // 3) + 1)).T.ravel(), np.repeat(terms, 2))
         self._translation = np.tile(np.eye(2), (N_CHAINS, 1))      # d c / d (x, y) = -I per chain
-        self._zero_block = np.zeros((_NL, _NL))
+        self._kkt = np.zeros((NQ + _NL, NQ + _NL))                  # [[M, -J_c'], [J_c, 0]]
+        self._augmented = np.zeros((11, 11))                        # [[Jc, Bc, c_0], [0, 0, 0]]
 
     def acceleration(self, y: np.ndarray, yd: np.ndarray, u: np.ndarray) -> np.ndarray:
         """y'' (3,) = f(y, y') + g(y) u of eq. 36, from the constrained dynamics (a check of robot.slide)."""
@@ -121,7 +122,7 @@ class JacobianModel:
         if not (isinstance(Ts, (int, float)) and math.isfinite(Ts) and Ts > 0.0):
             raise ValueError(f"Ts = {Ts!r}: must lie in (0, inf) s")
         Jc, Bc, c0 = self.continuous(y, yd, u)
-        w = np.zeros((11, 11))
+        w = self._augmented
         w[:6, :6], w[:6, 6:10], w[:6, 10] = Jc, Bc, c0
         e = scipy.linalg.expm(w * Ts)
         x_next = np.concatenate((y, c0[:3])) + e[:6, 10]
@@ -161,15 +162,17 @@ class JacobianModel:
         """q'' (11,), lambda (8,) and the LU factors of the KKT matrix [[M, -J_c'], [J_c, 0]] at (q, q', u)."""
         P, Pp, wv, _, _ = geometry
         model, data = self._model, self._data
-        mass = pin.crba(model, data, q)
-        mass = np.triu(mass) + np.triu(mass, 1).T
+        kkt = self._kkt
+        kkt[:NQ, :NQ] = pin.crba(model, data, q)                    # M, both triangles (Pinocchio 4)
         bias = pin.rnea(model, data, q, v, np.zeros(NQ))            # h(q, q')
         Jc = Pp @ self._W
         Jc[:, :2] -= self._translation
+        kkt[:NQ, NQ:] = -Jc.T
+        kkt[NQ:, :NQ] = Jc
         gamma = -P @ (wv * wv)                                      # (d(J_c q')/dq) q'
-        kkt = np.block([[mass, -Jc.T], [Jc, self._zero_block]])
         lu, piv, info = lapack.dgetrf(kkt)
         if info != 0:
             raise np.linalg.LinAlgError(f"the constrained-dynamics KKT matrix is singular (info={info})")
         sol, _ = lapack.dgetrs(lu, piv, np.concatenate((self._actuation @ u - bias, -gamma)))
         return sol[:NQ], sol[NQ:], lu, piv
+
