@@ -6,7 +6,8 @@ discrete Jacobian ("jacobian", robot.jacobian), in tracking and in step latency.
 For mpc and mpc-tuned, each model: the MuJoCo run of the scenario (its noise, seeds seed ..
 seed + n - 1) and its metrics (RMS and max position error, RMS torque and torque rate), and
 the median step latency (the model evaluation included). Optionally --torque-limit runs both
-constrained, --noise-free removes the measurement noise. The controllers are the
+constrained, --noise-free removes the measurement noise, --platform-mass scales the simulated
+robot's platform mass (the controllers keep the nominal model: a payload they do not know). The controllers are the
 scenario's, with only MPCSettings.model changed.
 """
 
@@ -93,6 +94,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--torque-limit", type=float, default=None, help="N m: run both constrained")
     parser.add_argument("--noise-free", action="store_true",
                         help="no measurement noise (the tuned MPC keeps the nominal level the noise gave it)")
+    parser.add_argument("--platform-mass", type=float, default=1.0,
+                        help="the simulated robot's platform mass over the model's (the controllers keep the model)")
     args = parser.parse_args(argv)
     scenario = load_scenario(args.scenario)
     if args.noise_free:   # the tuned MPC keeps the nominal error std the noise gave it
@@ -103,9 +106,12 @@ def main(argv: list[str] | None = None) -> None:
             controllers=dataclasses.replace(entries, mpc_tuned=dataclasses.replace(entries.mpc_tuned,
                                                                                   nominal_error_std=nominal)))
     slide = MovingSlide(scenario.robot)
+    robot = MovingSlide(dataclasses.replace(scenario.robot, platform_mass=args.platform_mass
+                                            * scenario.robot.platform_mass))   # the simulated one
     reference = scenario_reference(scenario)
     seeds = range(scenario.seed, scenario.seed + args.seeds)
     print(f"{scenario.name}: {len(reference.t)} steps, seeds {list(seeds)}, torque limit {args.torque_limit}, "
+          f"platform mass x {args.platform_mass}, "
           f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}, load {os.getloadavg()[0]:.2f}")
     print(f"{'controller':<10} {'model':<9} {'rms_pos_um':>10} {'max_pos_um':>10} {'rms_psi_mrad':>12} "
           f"{'rms_u':>7} {'max_u':>7} {'rms_du/Ts':>9} {'step_us':>8}  status")
@@ -114,7 +120,7 @@ def main(argv: list[str] | None = None) -> None:
             rows = []
             for seed in seeds:
                 controller = variant(name, scenario, slide, model, args.torque_limit)
-                log = simulate(scenario, controller, seed, slide, reference)
+                log = simulate(scenario, controller, seed, robot, reference)
                 m = run_metrics(log)
                 position = np.hypot(log.error[:, 0], log.error[:, 1])
                 rows.append((m.rms_position_error, float(position.max()), m.rms_error["psi"], m.rms_torque,
@@ -124,7 +130,7 @@ def main(argv: list[str] | None = None) -> None:
             print(f"{name:<10} {model:<9} {1e6 * mean[0]:10.2f} {1e6 * mean[1]:10.2f} {1e3 * mean[2]:12.4f} "
                   f"{mean[3]:7.4f} {mean[4]:7.4f} {mean[5]:9.3f} {mean[6]:8.0f}  {status}")
     print("step_us: the closed loop's wall time per step (controller and MuJoCo), mean over the seeds")
-    log = simulate(scenario, variant("mpc", scenario, slide, "sdc", args.torque_limit), scenario.seed, slide, reference)
+    log = simulate(scenario, variant("mpc", scenario, slide, "sdc", args.torque_limit), scenario.seed, robot, reference)
     for name in ("mpc", "mpc-tuned"):
         for model in MODELS:
             controller = variant(name, scenario, slide, model, args.torque_limit)
