@@ -5,10 +5,11 @@ discrete Jacobian ("jacobian", robot.jacobian), in tracking and in step latency.
 
 For mpc and mpc-tuned, each model: the MuJoCo run of the scenario (its noise, seeds seed ..
 seed + n - 1) and its metrics (RMS and max position error, RMS torque and torque rate), and
-the median step latency (the model evaluation included). Optionally --torque-limit runs both
+the median step latency (the model evaluation included); then the RMS pose error of each
+model's 1- and Np-step prediction on the same run. Optionally --torque-limit runs both
 constrained, --noise-free removes the measurement noise, --platform-mass scales the simulated
-robot's platform mass (the controllers keep the nominal model: a payload they do not know). The controllers are the
-scenario's, with only MPCSettings.model changed.
+robot's platform mass (the controllers keep the nominal model: a payload they do not know).
+The controllers are the scenario's, with only MPCSettings.model changed.
 """
 
 from __future__ import annotations
