@@ -222,8 +222,9 @@ def scenario_path(name_or_path: str) -> Path:
     return shipped
 
 
-def load_scenario(name_or_path: str) -> Scenario:
-    """Load and validate a scenario by shipped name or path."""
+def read_scenario_table(name_or_path: str) -> dict:
+    """The parsed TOML document of a scenario (shipped name or path), ``name`` filled in from
+    the file name when absent; not yet validated (``scenario_from_dict`` does that)."""
     path = scenario_path(name_or_path)
     try:
         table = tomllib.loads(path.read_text(encoding="utf-8"))
@@ -233,4 +234,9 @@ def load_scenario(name_or_path: str) -> Scenario:
         raise ValueError(f"{path}: not a UTF-8 text file (byte {error.start}: "
                          f"{error.object[error.start]:#04x})") from None
     table.setdefault("name", path.stem)
-    return scenario_from_dict(table, str(path))
+    return table
+
+
+def load_scenario(name_or_path: str) -> Scenario:
+    """Load and validate a scenario by shipped name or path."""
+    return scenario_from_dict(read_scenario_table(name_or_path), str(scenario_path(name_or_path)))

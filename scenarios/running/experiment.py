@@ -8,9 +8,11 @@ The recording is written whatever happened: a diverged or interrupted run leaves
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -20,10 +22,14 @@ from robot import MovingSlide
 from scenarios.simulation.build import build_controller, check_controller_name
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.simulation.loop import simulate
+from scenarios.simulation.runlog import RunLog
 from scenarios.evaluation.metrics import run_metrics
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.output.recording import write_recording
 from scenarios.definition.reference import scenario_reference
+
+if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
+    from synthesis.statefbk import SynthesisResult
 
 
 def check_output_path(path: Path | None) -> None:
@@ -77,9 +83,14 @@ def _sigint_deferred() -> Iterator[list[int]]:
         signal.signal(signal.SIGINT, previous)
 
 
-def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) -> RunOutcome:
+def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None, *,
+            gains: SynthesisResult | None = None,
+            record_if: Callable[[RunLog], bool] | None = None) -> RunOutcome:
     """Simulate ``controller`` on ``scenario`` with ``seed``; record to ``out`` if given (its
-    folder is created; ValueError before any work if it cannot be written)."""
+    folder is created; ValueError before any work if it cannot be written).
+
+    ``gains``: a static controller's design, when the caller has it (campaigns); ``record_if``:
+    record only runs whose log passes it (a campaign's ``--record failed``)."""
     check_controller_name(controller)
     if out is not None:
         folder = Path(out).parent
@@ -92,9 +103,10 @@ def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) ->
         check_output_path(Path(out))
     slide = MovingSlide(scenario.robot)
     reference = scenario_reference(scenario)
-    log = simulate(scenario, build_controller(controller, scenario, slide), seed, slide, reference)
+    log = simulate(scenario, build_controller(controller, scenario, slide, gains), seed, slide,
+                   reference)
     recording, pending = None, []
-    if out is not None:
+    if out is not None and (record_if is None or record_if(log)):
         with _sigint_deferred() as pending:
             write_recording(out, log, _link_points(slide, log.y), reference.path)
         recording = str(out)

@@ -3,11 +3,16 @@ Pinocchio model every step) and the static h2, hinf, anisotropic gains."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from controllers import MPC, Controller, StaticFeedback, TunedMPC, measurement_noise_error_std
 from robot import MovingSlide
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.simulation.gains import averaged_plant_matrices, scenario_gains
 from scenarios.definition.tables import did_you_mean
+
+if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
+    from synthesis.statefbk import SynthesisResult
 
 
 def check_controller_name(name: str) -> str:
@@ -17,7 +22,10 @@ def check_controller_name(name: str) -> str:
     return name
 
 
-def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Controller:
+def build_controller(name: str, scenario: Scenario, slide: MovingSlide,
+                     gains: SynthesisResult | None = None) -> Controller:
+    """Controller ``name`` for ``scenario``; a static one uses ``gains`` when given (a campaign
+    synthesises each distinct design once and ships it), else the scenario's cached design."""
     check_controller_name(name)
     Ts = scenario.timing.Ts
     entries = scenario.controllers
@@ -32,5 +40,5 @@ def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Contr
             A, _ = averaged_plant_matrices(scenario)
             nominal = measurement_noise_error_std(scenario.noise.measurement_std, A)
         return TunedMPC(entries.mpc_tuned.tuned_settings(Ts, nominal), linearise, name=name)
-    result = scenario_gains(scenario, name)
+    result = scenario_gains(scenario, name) if gains is None else gains
     return StaticFeedback(name, result.Kx, result.Kr)

@@ -110,3 +110,10 @@ def scenario_gains(scenario: Scenario, method: str) -> SynthesisResult:
     """The gain of ``method`` ('h2', 'hinf', 'anisotropic') with the scenario's settings."""
     entry: StaticEntry = scenario.controllers.entry(method)
     return cached_design(model_plant(scenario, entry.Qy, entry.Qu), method, entry.a)
+
+
+def design_key(scenario: Scenario, method: str) -> str:
+    """The identity of the scenario's ``method`` design (its cache key): two scenarios with the
+    same key share one gain, so a campaign synthesises it once."""
+    entry: StaticEntry = scenario.controllers.entry(method)
+    return f"{method}-{_key(method, entry.a, model_plant(scenario, entry.Qy, entry.Qu))}"
