@@ -76,7 +76,9 @@ class CampaignReport:
     runs_done: int
     runs_failed: int      # a worker died twice, or a synthesis failed: reported, never lost
     interrupted: bool
-    wall_s: float
+    wall_s: float         # the whole call
+    cluster_s: float      # of which starting (or connecting to) the cluster
+    worker_peak_rss_mb: float  # the largest peak resident memory of a worker (0 if none ran)
 
 
 def run_key(scenario: Scenario, controller: str, seed: int) -> str:
@@ -305,11 +307,13 @@ def run_campaign(campaign: Campaign, folder: Path, *, workers: int | None = None
     start = time.perf_counter()
     finished = failed = 0
     interrupted = False
+    cluster_s = rss = 0.0
     with _sigterm_as_interrupt():
         try:
             if todo:
                 from distributed import as_completed
                 with _client(workers, scheduler) as client:
+                    cluster_s = time.perf_counter() - start
                     futures = _submit(client, campaign, todo, record, str(folder), group_task)
                     if progress is not None:
                         progress(0, len(todo), 0, 0.0)
@@ -325,6 +329,7 @@ def run_campaign(campaign: Campaign, folder: Path, *, workers: int | None = None
                         failed += sum(r["status_code"] == "failed" for r in rows)
                         if progress is not None:
                             progress(finished, len(todo), failed, time.perf_counter() - start)
+                    rss = max(client.run(_peak_rss_mb).values(), default=0.0)
         except KeyboardInterrupt:
             interrupted = True
     merge_parts(folder, campaign.controllers)
@@ -333,7 +338,13 @@ def run_campaign(campaign: Campaign, folder: Path, *, workers: int | None = None
     return CampaignReport(folder=folder, groups_total=len(groups), groups_skipped=len(groups) - len(todo),
                           groups_done=finished, runs_done=finished * len(campaign.controllers) - failed,
                           runs_failed=failed, interrupted=interrupted,
-                          wall_s=time.perf_counter() - start)
+                          wall_s=time.perf_counter() - start, cluster_s=cluster_s,
+                          worker_peak_rss_mb=rss)
+
+
+def _peak_rss_mb() -> float:
+    import resource
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
 def _submit(client: Any, campaign: Campaign, todo: list[Group], record: str, folder: str,
