@@ -247,7 +247,10 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[Any]:
             client.close()
         return
     count = workers or os.cpu_count() or 1
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):  # a dead worker's task: retried once
+    # a dead worker's task is retried once; a worker holds only the task it runs (saturation 1),
+    # so a worker that dies takes no queued innocent task down with it
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1,
+                          "distributed.scheduler.worker-saturation": 1.0}):
         cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
@@ -347,23 +350,33 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
+def _design_result(future: Any) -> Any:
+    """A design's result; a design whose workers died is a failure text, like a synthesis error."""
+    try:
+        return future.result()
+    except Exception as error:  # noqa: BLE001  KilledWorker and the like: the groups report it
+        return f"design failed: {type(error).__name__}: {error}"
+
+
 def _submit(client: Any, campaign: Campaign, todo: list[Group], record: str, folder: str,
             group_task: Callable[..., list[dict]]) -> dict[Any, Group]:
-    """Design tasks first (one per distinct design), then the groups, which wait for theirs."""
+    """Design tasks first (one per distinct design, in parallel), then the groups, each given
+    its designs by value: a group then depends on no other task's memory, so Dask queues it
+    on the scheduler and a worker that dies takes only the group it was running."""
     from scenarios.simulation.gains import design_key
 
-    designs: dict[str, Any] = {}
-    futures = {}
+    keys: dict[str, tuple[Scenario, str]] = {}
+    needs = []
     for group in todo:
         scenario = group.cell.scenario
-        gains = {}
-        for method in (c for c in campaign.controllers if c in STATIC):
-            key = design_key(scenario, method)
-            if key not in designs:
-                designs[key] = client.submit(design_task, scenario, method, key=f"design-{key}",
-                                             pure=False, retries=1)
-            gains[method] = designs[key]
-        future = client.submit(group_task, scenario, campaign.controllers, group.seed, gains, record,
-                               folder, group.cell.index, key=f"group-{group.key}", pure=False, retries=1)
-        futures[future] = group
-    return futures
+        methods = {m: design_key(scenario, m) for m in campaign.controllers if m in STATIC}
+        for method, key in methods.items():
+            keys.setdefault(key, (scenario, method))
+        needs.append(methods)
+    futures = {key: client.submit(design_task, scenario, method, key=f"design-{key}", pure=False,
+                                  retries=1) for key, (scenario, method) in keys.items()}
+    designs = {key: _design_result(future) for key, future in futures.items()}
+    return {client.submit(group_task, group.cell.scenario, campaign.controllers, group.seed,
+                          {m: designs[key] for m, key in methods.items()}, record, folder,
+                          group.cell.index, key=f"group-{group.key}", pure=False, retries=1): group
+            for group, methods in zip(todo, needs)}
