@@ -8,6 +8,8 @@ The recording is written whatever happened: a diverged or interrupted run leaves
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import signal
 import threading
 from collections.abc import Callable, Iterator
@@ -20,11 +22,15 @@ from robot import MovingSlide
 from scenarios.simulation.build import build_controller, check_controller_name
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.simulation.loop import simulate
+from scenarios.simulation.runlog import RunLog
 from scenarios.evaluation.metrics import run_metrics
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.output.recording import write_recording
 from scenarios.output.run_settings import run_settings
 from scenarios.definition.reference import scenario_reference
+
+if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
+    from synthesis.statefbk import SynthesisResult
 
 
 def check_output_path(path: Path | None) -> None:
@@ -78,11 +84,16 @@ def _sigint_deferred() -> Iterator[list[int]]:
         signal.signal(signal.SIGINT, previous)
 
 
-def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None,
+def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None, *,
+            gains: SynthesisResult | None = None,
+            record_if: Callable[[RunLog], bool] | None = None,
             progress: Callable[[int, int], None] | None = None) -> RunOutcome:
     """Simulate ``controller`` on ``scenario`` with ``seed``; record to ``out`` if given (its
     folder is created; ValueError before any work if it cannot be written).
-    ``progress(k, steps)`` is called as the run goes (see ``simulate``)."""
+
+    ``gains``: a static controller's design, when the caller has it (campaigns); ``record_if``:
+    record only runs whose log passes it (a campaign's ``--record failed``); ``progress(k,
+    steps)`` is called as the run goes (see ``simulate``)."""
     check_controller_name(controller)
     if out is not None:
         folder = Path(out).parent
@@ -95,10 +106,11 @@ def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None,
         check_output_path(Path(out))
     slide = MovingSlide(scenario.robot)
     reference = scenario_reference(scenario)
-    log = simulate(scenario, build_controller(controller, scenario, slide), seed, slide, reference, progress)
+    log = simulate(scenario, build_controller(controller, scenario, slide, gains), seed, slide,
+                   reference, progress)
     metrics = run_metrics(log)
     recording, pending = None, []
-    if out is not None:
+    if out is not None and (record_if is None or record_if(log)):
         with _sigint_deferred() as pending:
             write_recording(out, log, _link_points(slide, log.y), reference.path,
                             settings=run_settings(scenario, controller, seed), metrics=metrics)
@@ -126,7 +138,7 @@ def compare(scenario: Scenario, seed: int, folder: Path | None,
     for name in controllers:
         try:
             outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed),
-                              None if steps is None else steps(name))
+                              progress=None if steps is None else steps(name))
         except InterruptedAfterRun as stop:
             if progress is not None:
                 progress(name, stop.outcome)
