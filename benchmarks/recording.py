@@ -1,7 +1,10 @@
-"""Benchmark of the Rerun recording: wall time to write a 900-step run and the file size.
+"""Benchmark of the Rerun recording: wall time to write a 900-step run, the file size and
+the size per simulated minute (Ts = 10 ms: 6000 steps a minute; beyond
+``recording.MAX_ROWS`` steps the series are decimated and the file stops growing).
 
 Run: ``python benchmarks/recording.py [--steps 900] [--repeats 5] [--out DIR]`` (``--out``
-keeps the files ``DIR/run<i>.rrd``; without it they go to a temporary directory).
+keeps the files ``DIR/run<i>.rrd``; without it they go to a temporary directory). The
+synthetic series are white noise, which compresses worst: a real run's file is smaller.
 :func:`synthetic_run` is also the test fixture of ``tests/scenarios/test_recording.py``.
 """
 
@@ -69,7 +72,9 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() if args.out is None else contextlib.nullcontext(args.out) as directory:
         seconds, size = measure(args.steps, args.repeats, Path(directory))
-    print(f"{args.steps} steps: write {seconds * 1e3:.1f} ms (median of {args.repeats}), {size} bytes ({size / 1024:.1f} KiB)")
+    minutes = args.steps * TS / 60.0
+    print(f"{args.steps} steps: write {seconds * 1e3:.1f} ms (median of {args.repeats}), {size} bytes ({size / 1024:.1f} KiB), "
+          f"{size / 2**20 / minutes:.2f} MiB per simulated minute")
 
 
 if __name__ == "__main__":

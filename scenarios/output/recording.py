@@ -28,7 +28,7 @@ names. Entity hierarchy (paths written without the leading ``/``):
                                      centre, metres to millimetres
 ``zoom/frame/reference_path``        static LineStrips2D, the reference path
 ``zoom/frame/travelled``             LineStrips2D per step, the segment y_{k-1} -> y_k (the
-                                     zoom view shows them up to the time cursor)
+                                     zoom view shows the last ``ZOOM_TRAIL_S`` up to the cursor)
 ``zoom/centre``                      static Points2D, the current reference point
 ``events/marks``                     TextLog at each segment mark
 ``events/noise_windows``             TextLog at the start and the end of each noise window
@@ -73,6 +73,7 @@ APPLICATION_ID = "moving-slide"
 TIME = "time"
 STEP = "step"
 MAX_ROWS = 20_000  # rows per entity before decimation: 200 s at Ts = 10 ms
+ZOOM_TRAIL_S = 3.0  # the zoom view draws the path travelled in the last 3 s up to the time cursor
 
 AXES = ("x", "y", "psi")
 DRIVES = ("u1", "u2", "u3", "u4")
@@ -370,9 +371,9 @@ def blueprint(log: RunLog, bounds: rrb.VisualBounds2D | None = None,
             plot_legend=rrb.PlotLegend(visible=False)))
     half = zoom_half_width(log)
     zoom = rrb.Spatial2DView(
-        name="zoom on the platform [mm]: reference black, actual vermillion (up to now)",
+        name=f"zoom on the platform [mm]: reference black, actual vermillion (last {ZOOM_TRAIL_S:g} s up to now)",
         origin=f"/{ZOOM}", visual_bounds=rrb.VisualBounds2D(x_range=[-half, half], y_range=[-half, half]),
-        time_ranges=rrb.VisibleTimeRange(TIME, start=rrb.TimeRangeBoundary.infinite(),
+        time_ranges=rrb.VisibleTimeRange(TIME, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-ZOOM_TRAIL_S),
                                          end=rrb.TimeRangeBoundary.cursor_relative()))
     robot = rrb.Vertical(
         rrb.Spatial2DView(name=f"robot (plane [m], y up); error vector x{magnification(log):g}", origin="/",

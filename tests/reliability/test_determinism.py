@@ -104,7 +104,10 @@ def test_two_other_processes_give_the_same_json_and_series(
         assert document["claims"] == documents["fresh"]["claims"]
         assert list(document["controllers"]) == list(CONTROLLERS)
         for name, entry in document["controllers"].items():
-            assert _without_timing(entry) == _without_timing(first[name].metrics.as_dict()), name
+            assert entry.pop("status") == {"code": "completed", "t": pytest.approx(9.01), "reason": None}
+            metrics = first[name].metrics.as_dict()
+            assert metrics.pop("status") == "completed"
+            assert _without_timing(entry) == _without_timing(metrics), name
     for name in CONTROLLERS:
         mine = recording_path(first_folder, scenario, name, SEED)
         for key in caches:

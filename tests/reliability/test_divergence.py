@@ -84,7 +84,9 @@ def test_diverged_run_stops_with_exit_3_and_a_readable_recording(
     assert last == f"{case.controller}: {case.status}; recording {out}"
     assert all(line.startswith("MuJoCo: ") for line in warnings)  # its own, on stderr, not stdout
     data = json.loads(captured.out)
-    assert (data["status"], data["steps"]) == (case.status, case.steps)
+    status = data["status"]
+    assert status["code"] == "diverged" and data["steps"] == case.steps
+    assert case.status == f"diverged at t = {status['t']:.2f} s: {status['reason']}"
 
     summary = read_recording_summary(out)
     assert summary["complete"] and summary["has_blueprint"]

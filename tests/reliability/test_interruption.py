@@ -92,7 +92,8 @@ def test_ctrl_c_mid_step_keeps_the_completed_steps(owner: type, method: str, tmp
     captured = capsys.readouterr()
     assert captured.err.strip().splitlines() == [f"h2: interrupted; recording {out}"]
     data = json.loads(captured.out)
-    assert (data["status"], data["steps"]) == ("interrupted", 50)
+    assert (data["status"]["code"], data["steps"]) == ("interrupted", 50)
+    assert data["status"]["t"] == pytest.approx(0.5)  # 50 steps of 10 ms done
     assert assert_recordings_valid(tmp_path) == {"h2.rrd": 50}
 
 
@@ -184,7 +185,7 @@ def test_ctrl_c_in_real_processes(tmp_path: Path) -> None:
 
     out, err = outputs["run"]
     data = json.loads(out)
-    assert data["status"] == "interrupted" and 0 < data["steps"] < 40 * 901
+    assert data["status"]["code"] == "interrupted" and 0 < data["steps"] < 40 * 901
     assert err.strip().splitlines() == [f"h2: interrupted; recording {tmp_path / 'run' / 'h2.rrd'}"]
     assert assert_recordings_valid(tmp_path / "run") == {"h2.rrd": data["steps"]}
 

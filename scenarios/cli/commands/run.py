@@ -41,7 +41,7 @@ def handle(args: argparse.Namespace) -> int:
     check_output_path(out)
     progress = Progress(name)
     try:
-        outcome = run_one(scenario, name, seed, out, progress)
+        outcome = run_one(scenario, name, seed, out, progress=progress)
     finally:
         progress.finish()
     if args.json:

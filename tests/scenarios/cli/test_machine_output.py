@@ -15,9 +15,9 @@ import pytest
 
 from scenarios.cli import progress as progress_module
 from scenarios.cli.main import main
+from scenarios.definition.reference import scenario_reference
 from scenarios.definition.settings import load_scenario
 from scenarios.output.report import UNITS, run_status, scenario_from_json
-from scenarios.definition.reference import scenario_reference
 from scenarios.simulation.loop import PROGRESS_PERIOD
 from scenarios.simulation.runlog import RunLog
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -11,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from benchmark_modules import BENCHMARKS, load
 from rerun.chunk import RrdReader
 
 from scenarios.output.recording import (
@@ -29,10 +29,8 @@ from scenarios.output.recording import (
 )
 from scenarios.simulation.runlog import RunLog
 
-BENCHMARK = Path(__file__).resolve().parents[3] / "benchmarks" / "recording.py"
-_spec = importlib.util.spec_from_file_location("recording_benchmark", BENCHMARK)
-benchmark = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(benchmark)
+BENCHMARK = BENCHMARKS / "recording.py"
+benchmark = load("recording")
 
 
 def truncated(log: RunLog, rows: int, status: str) -> RunLog:

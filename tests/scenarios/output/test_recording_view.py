@@ -4,16 +4,16 @@ panel, one blueprint per recording, and the decimation of long runs."""
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
+from benchmark_modules import load
 from rerun.chunk import RrdReader
 
-import scenarios.output.recording as recording
 from scenarios.definition.settings import load_scenario
 from scenarios.evaluation.metrics import run_metrics
+from scenarios.output import recording
 from scenarios.output.recording import (
     DRIVE_COLORS,
     OKABE_ITO,
@@ -27,10 +27,7 @@ from scenarios.output.recording import (
 )
 from scenarios.output.run_settings import run_settings
 
-BENCHMARK = Path(__file__).resolve().parents[3] / "benchmarks" / "recording.py"
-_spec = importlib.util.spec_from_file_location("recording_benchmark", BENCHMARK)
-benchmark = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(benchmark)
+benchmark = load("recording")
 
 
 def static_column(path: Path, entity: str, column: str) -> list:
@@ -77,7 +74,7 @@ def test_q_y_and_the_prediction_error_std_have_panels_of_their_own(written) -> N
 
 
 def test_the_palette_is_okabe_ito_and_actual_reference_and_drives_differ(written) -> None:
-    log, path = written
+    _, path = written
     def colour(entity: str) -> tuple[int, int, int]:
         (packed,) = static_column(path, entity, "SeriesLines:colors")
         return tuple(int(packed) >> shift & 0xFF for shift in (24, 16, 8))

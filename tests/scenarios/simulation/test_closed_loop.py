@@ -50,11 +50,11 @@ def test_a_run_records_one_row_per_step_and_a_blueprint(tmp_path):
     outcome = run_one(scenario, "mpc", scenario.seed, out)
     summary = read_recording_summary(out)
     assert summary["has_blueprint"] and summary["complete"]
-    for entity in ("error/x", "error/y", "error/psi", "torque/u1", "torque/u4", "noise/std",
-                   "pose/actual/x", "pose/reference/psi", "robot/chains"):
+    for entity in ("error/x", "error/y", "error/psi", "torque/u1", "torque/u4", "disturbance/measurement/x",
+                   "pose/actual/x", "pose/measured/x", "pose/reference/psi", "robot/chains"):
         assert summary["rows"][entity] == outcome.metrics.steps, entity
     t, ex = read_scalar_series(out, "error/x")
-    assert np.array_equal(ex, outcome.log.error[:, 0])
+    assert np.array_equal(ex, 1e3 * outcome.log.error[:, 0])  # logged in mm
     assert np.allclose(t, outcome.log.t, atol=1e-8)
 
 
