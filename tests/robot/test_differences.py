@@ -2,11 +2,12 @@
 model of the mismatched robot is MuJoCo's mismatched robot (payload off-centre included)."""
 
 import dataclasses
+import pickle
 
 import mujoco
 import numpy as np
-import pinocchio as pin
 import pytest
+from helpers import joint_space_errors
 
 from robot import MovingSlide, MujocoPlant, PlantDifferences, SlideParameters
 from robot.kinematics import CRANKS, ELBOWS
@@ -28,20 +29,9 @@ def _qacc(plant, y, yd, u):
 def test_mismatched_model_has_mujocos_mass_matrix_and_bias(differences, random_states):
     slide = MovingSlide(differences=differences)
     plant = MujocoPlant(slide)
-    m, d = plant.model, plant.data
+    m = plant.model
     assert ("payload" in [m.body(i).name for i in range(m.nbody)]) == differences.payload_is_body
-    rng = np.random.default_rng(2)
-    worst_mass = worst_bias = 0.0
-    for y, _ in random_states[:20]:
-        q, v = slide.inverse_kinematics(y), rng.normal(size=m.nv)
-        d.qpos[:], d.qvel[:] = q, v
-        mujoco.mj_forward(m, d)
-        full = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, d, full)
-        mass = pin.crba(slide.model, slide.data, q)
-        worst_mass = max(worst_mass, np.abs(np.triu(mass) + np.triu(mass, 1).T - full).max())
-        worst_bias = max(worst_bias, np.abs(pin.rnea(slide.model, slide.data, q, v, np.zeros(m.nv))
-                                            - d.qfrc_bias).max())
+    worst_mass, worst_bias = joint_space_errors(slide, plant, random_states[:20], seed=2)
     assert worst_mass <= 1e-13
     assert worst_bias <= 1e-13
 
@@ -136,6 +126,8 @@ def test_torque_below_frictionloss_holds_the_robot_at_rest():
     ({"encoder_resolution": 0.0}, r"encoder_resolution = 0.0: must lie in \(0.0, 0.1\]"),
     ({"randomise": {"mass_scale": 1.0}}, r"randomise.mass_scale = 1.0: must lie in \[0.0, 1.0\)"),
     ({"randomise": {"sensor_delay": 0.1}}, r"randomise key 'sensor_delay': must be one of"),
+    ({"randomise": {"mass_scale": "5 %"}}, r"randomise.mass_scale = '5 %': must be a number in \[0.0, 1.0\)"),
+    ({"randomise": 0.2}, r"randomise = 0.2: must be a table of key = spread"),
 ])
 def test_bad_differences_are_rejected(changes, message):
     with pytest.raises(ValueError, match=message):
@@ -164,3 +156,5 @@ def test_randomised_draws_within_spreads_and_reproducibly():
     assert all(not x.randomise for x in draws)
     assert d.randomised(np.random.default_rng(4)) == d.randomised(np.random.default_rng(4))
     assert draws[0].payload_offset == d.payload_offset and draws[0].sensor_delay == d.sensor_delay
+    assert pickle.loads(pickle.dumps(d)) == d and hash(d) == hash(PlantDifferences(**{
+        **{f.name: getattr(d, f.name) for f in dataclasses.fields(d)}, "randomise": dict(d.randomise)}))
