@@ -34,7 +34,7 @@ def synthetic_run(steps: int = 900, seed: int = 0, status: str = "completed") ->
     log = RunLog(
         scenario="synthetic", controller="mpc", seed=seed, Ts=TS, t=t, reference=reference, y=y,
         yd=rng.standard_normal((steps, 3)), measured=rng.standard_normal((steps, 6)),
-        u=rng.standard_normal((steps, 4)), noise_std=noise_std, loop_violation=1e-9 * rng.random(steps),
+        u=(u := rng.standard_normal((steps, 4))), applied=u, noise_std=noise_std, loop_violation=1e-9 * rng.random(steps),
         marks=MARKS, noise_windows=NOISE_WINDOWS, status=status, wall_s=1.0,
         extras={"q_y": 0.05 + 0.01 * rng.random(steps)},
     )

@@ -1,6 +1,9 @@
-"""Static state feedback u_k = Kx x_k + Kr r_k (eq. 5; ERRATA 5), e.g. H2 / H-infinity / anisotropic gains."""
+"""Static state feedback u_k = Kx x_k + Kr r_k (eq. 5; ERRATA 5), e.g. H2 / H-infinity / anisotropic
+gains, clipped to the drives' torque limit when one is given (a saturating drive)."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -16,14 +19,26 @@ def _gain(field: str, value: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 
 
 class StaticFeedback:
-    """Fixed-gain law of eq. 5; uses only the current reference r_k."""
+    """Fixed-gain law of eq. 5; uses only the current reference r_k. With ``torque_limit``
+    [N m] each drive's torque is clipped to [-limit, limit] (inf: no clip).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> law = StaticFeedback("p", -np.eye(4, 6), np.zeros((4, 3)), torque_limit=0.5)
+    >>> law.step(np.array([2.0, -0.1, 0.0, 0.0, 0.0, 0.0]), np.zeros((1, 3))).tolist()
+    [-0.5, 0.1, 0.0, 0.0]
+    """
 
     horizon = 0
 
-    def __init__(self, name: str, Kx: np.ndarray, Kr: np.ndarray) -> None:
+    def __init__(self, name: str, Kx: np.ndarray, Kr: np.ndarray, torque_limit: float = math.inf) -> None:
         self.name = name
         self.Kx = _gain("Kx", Kx, (NU, NX))
         self.Kr = _gain("Kr", Kr, (NU, NY))
+        if not torque_limit > 0.0:
+            raise ValueError(f"StaticFeedback.torque_limit = {torque_limit!r}: must lie in (0, inf] N m")
+        self.torque_limit = float(torque_limit)
 
     def reset(self) -> None:
         """A static law keeps nothing between steps."""
@@ -33,4 +48,7 @@ class StaticFeedback:
 
     def step(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
         x, r = check_step_inputs(x, r, self.horizon)
-        return self.Kx @ x + self.Kr @ r[0]                      # eq. 5
+        u = self.Kx @ x + self.Kr @ r[0]                         # eq. 5
+        if self.torque_limit == math.inf:
+            return u
+        return np.clip(u, -self.torque_limit, self.torque_limit)

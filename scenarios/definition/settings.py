@@ -1,5 +1,10 @@
-"""Scenario files (TOML): trajectory, noise, controller settings, timing, limits — validated
-on load, every error a one-line ``ValueError`` naming the field and the allowed range.
+"""Scenario files (TOML): trajectory, noise, robot, plant, controller settings, timing, limits
+— validated on load, every error a one-line ``ValueError`` naming the field and the allowed range.
+
+``[robot]`` is what the MuJoCo robot and every controller share (geometry, inertia, the drives'
+``torque_limit`` and ``torque_rate_limit``); ``[plant]`` is what the MuJoCo robot has and the
+controllers do not know (:class:`robot.PlantDifferences`: payload, mass scale, damping,
+friction, sensor delay, encoder resolution, randomised spreads). Defaults: no difference.
 
 A scenario is a frozen dataclass tree; ``load_scenario`` accepts a shipped name
 (``scenarios/definition/data/NAME.toml``) or a path. Field names in the files are the dataclass field
@@ -8,17 +13,22 @@ names; ``mpc-tuned`` may be written with a hyphen.
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from controllers import MPCSettings, TunedMPCSettings
-from controllers.mpc import Weight
-from robot import SlideParameters
+from controllers.mpc import MODELS, Weight
+from robot import PlantDifferences, SlideParameters
 from robot.plant import INTEGRATORS
 from scenarios.definition.checks import check_finite_at_least, check_positive
 from scenarios.definition.disturbances import NoiseSettings
+from scenarios.definition.effort import needed_torque
 from scenarios.definition.tables import did_you_mean, from_table
 from scenarios.definition.trajectory import STrajectory
 
@@ -61,6 +71,30 @@ class TimingSettings:
 
 
 @dataclass(frozen=True)
+class RobotSettings(SlideParameters):
+    """``[robot]``: the parameter set the MuJoCo robot and the controllers share, and the
+    drives' limits, known to both: ``torque_limit`` [N m] saturates each drive (MuJoCo's
+    ctrlrange, the static gains' clip, the constrained MPC's box), ``torque_rate_limit``
+    [N m/s] bounds each drive's change per second. Left out: no limit."""
+
+    torque_limit: float = math.inf
+    torque_rate_limit: float = math.inf
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("torque_limit", "torque_rate_limit"):
+            value = getattr(self, name)
+            if not (value > 0.0):   # inf is the default (no limit); the reader refuses a written inf
+                raise ValueError(f"{name}: must be a finite number > 0 (leave it out for no limit), "
+                                 f"got {value!r}")
+
+    @property
+    def parameters(self) -> SlideParameters:
+        """The shared parameter set alone (what the models are built from)."""
+        return SlideParameters(**{f.name: getattr(self, f.name) for f in dataclasses.fields(SlideParameters)})
+
+
+@dataclass(frozen=True)
 class MPCEntry:
     """Predictive controller (eqs. 9-20); Qy, Qu are square-root weights (scalar q -> q I).
     Defaults are MPCSettings' (the paper's identical settings)."""
@@ -69,12 +103,22 @@ class MPCEntry:
     Qy: Weight = MPCSettings.Qy
     Qu: Weight = MPCSettings.Qu
     preview: bool = MPCSettings.preview  # ERRATA 10: False is the paper's r_{k+j} = r_{k+1}
+    constrained: bool = MPCSettings.constrained  # the horizon's QP under robot.torque_limit / _rate_limit
+    model: str = MPCSettings.model       # "sdc" (eqs. 37-38) or "jacobian" (exact, beyond the paper)
 
     def __post_init__(self) -> None:
-        self.settings(0.01)  # MPCSettings does the range checks
+        if self.model not in MODELS:
+            raise ValueError(f"model: must be one of {', '.join(MODELS)}, got {self.model!r}")
+        self.settings(0.01, RobotSettings(torque_limit=1.0))  # MPCSettings does the range checks
 
-    def settings(self, Ts: float) -> MPCSettings:
-        return MPCSettings(Ts=Ts, horizon=self.horizon, Qy=self.Qy, Qu=self.Qu, preview=self.preview)
+    def settings(self, Ts: float, robot: RobotSettings) -> MPCSettings:
+        """The controller's settings; a constrained MPC takes the drives' limits from ``robot``."""
+        def bound(value: float) -> float | None:
+            return value if self.constrained and math.isfinite(value) else None
+        return MPCSettings(Ts=Ts, horizon=self.horizon, Qy=self.Qy, Qu=self.Qu, preview=self.preview,
+                           constrained=self.constrained, model=self.model,
+                           torque_limit=bound(robot.torque_limit),
+                           torque_rate_limit=bound(robot.torque_rate_limit))
 
 
 @dataclass(frozen=True)
@@ -89,11 +133,12 @@ class TunedMPCEntry(MPCEntry):
     q_y_max: float = TunedMPCSettings.q_y_max
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         check_finite_at_least("nominal_error_std", self.nominal_error_std, 0.0)
-        self.tuned_settings(0.01, 1.0)  # TunedMPCSettings does the range checks
+        self.tuned_settings(0.01, RobotSettings(torque_limit=1.0), 1.0)  # TunedMPCSettings checks
 
-    def tuned_settings(self, Ts: float, nominal_error_std: float) -> TunedMPCSettings:
-        return TunedMPCSettings(mpc=self.settings(Ts), nominal_error_std=nominal_error_std,
+    def tuned_settings(self, Ts: float, robot: RobotSettings, nominal_error_std: float) -> TunedMPCSettings:
+        return TunedMPCSettings(mpc=self.settings(Ts, robot), nominal_error_std=nominal_error_std,
                                 forgetting=self.forgetting, q_y_min=self.q_y_min,
                                 q_y_max=self.q_y_max)
 
@@ -148,7 +193,8 @@ class Scenario:
     timing: TimingSettings = TimingSettings()
     trajectory: STrajectory = STrajectory()
     noise: NoiseSettings = NoiseSettings()
-    robot: SlideParameters = SlideParameters()
+    robot: RobotSettings = RobotSettings()
+    plant: PlantDifferences = PlantDifferences()
     controllers: ControllerSettings = ControllerSettings()
     limits: Limits = Limits()
 
@@ -183,6 +229,48 @@ class Scenario:
             self.trajectory.check_reach(self.robot)
         except ValueError as error:
             raise ValueError(f"trajectory: {error}") from None
+        self._check_plant()
+        self._check_drives()
+
+    def _check_plant(self) -> None:
+        """The simulated robot is physical at every extreme its randomised keys can be drawn
+        to (platform mass and inertia > 0), and its sensor delay fits the run."""
+        plant, params = self.plant, self.robot.parameters
+        try:
+            plant.check(params)
+        except ValueError as error:
+            raise ValueError(f"plant: {error}") from None
+        for corner in itertools.product((-1.0, 1.0), repeat=len(plant.randomise)):
+            drawn = {key: getattr(plant, key) * (1.0 + sign * spread)
+                     for sign, (key, spread) in zip(corner, plant.randomise)}
+            try:
+                dataclasses.replace(plant, randomise={}, **drawn).check(params)
+            except ValueError as error:
+                keys = ", ".join(f"{k} = {v:g}" for k, v in drawn.items())
+                raise ValueError(f"plant.randomise: {dict(plant.randomise)} can draw {keys}: {error}") from None
+        longest = int(self.duration / 10 / self.timing.Ts + 1e-9)
+        if plant.sensor_delay > longest:
+            raise ValueError(f"plant.sensor_delay = {plant.sensor_delay!r}: {plant.sensor_delay * self.timing.Ts:g} s "
+                             f"of delay, allowed <= {longest} control periods (a tenth of the run)")
+
+    def _check_drives(self) -> None:
+        """A torque limit the reference needs more than, or a constrained MPC without limits."""
+        limit = self.robot.torque_limit
+        if math.isfinite(limit):
+            once = self.trajectory.sample(self.timing.Ts)
+            back = dataclasses.replace(once, y=once.y[::-1], yd=-once.yd[::-1], ydd=once.ydd[::-1])
+            need = np.concatenate([needed_torque(self.robot.parameters, self.plant, samples)
+                                   for samples in ((once, back) if self.repeat > 1 else (once,))])
+            if limit < need.max():
+                k = int(np.argmax(need)) % once.t.size
+                raise ValueError(f"robot.torque_limit = {limit!r}: the reference needs {need.max():.4g} N m "
+                                 f"(the simulated robot following it exactly, at t = {once.t[k]:.2f} s), "
+                                 f"allowed >= {need.max():.4g} N m")
+        unlimited = not (math.isfinite(limit) or math.isfinite(self.robot.torque_rate_limit))
+        for name in ("mpc", "mpc_tuned"):
+            if self.controllers.entry(name).constrained and unlimited:
+                raise ValueError(f"controllers.{name.replace('_', '-')}.constrained = true: needs "
+                                 f"robot.torque_limit or robot.torque_rate_limit")
 
     @property
     def duration(self) -> float:

@@ -1,7 +1,8 @@
 """Build a settings dataclass from a TOML table, checked once at the edge.
 
 Unknown keys are rejected with a did-you-mean; values are checked against the field's type
-annotation (with ints accepted where floats are expected, lists turned into tuples); range
+annotation (with ints accepted where floats are expected, lists turned into tuples, tables
+into dicts for ``Mapping`` fields; an optional field is ``None`` by leaving its key out); range
 checks, non-finite numbers included, stay in each dataclass's ``__post_init__`` (a nan or inf
 that one lets through is still refused here). Every error is a ``ValueError`` whose
 message starts with the dotted path of the offending field.
@@ -29,13 +30,15 @@ def did_you_mean(name: str, choices: typing.Iterable[str]) -> str:
 
 def _type_name(hint: Any) -> str:
     origin = typing.get_origin(hint)
+    if origin is Mapping:
+        return f"a table of {_type_name(typing.get_args(hint)[1])}s"
     if origin is tuple:
         args = typing.get_args(hint)
         if len(args) == 2 and args[1] is Ellipsis:
             return f"a list of {_type_name(args[0])}"
         return f"a list of {len(args)} ({', '.join(_type_name(a) for a in args)})"
     if origin in (typing.Union, types.UnionType):
-        return " or ".join(_type_name(a) for a in typing.get_args(hint))
+        return " or ".join(_type_name(a) for a in _written(hint))
     return {float: "a number", int: "an integer", bool: "true or false", str: "a string"}.get(
         hint, getattr(hint, "__name__", str(hint))
     )
@@ -45,12 +48,16 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
     """Check ``value`` against the annotation ``hint``; return it in the field's type."""
     origin = typing.get_origin(hint)
     if origin in (typing.Union, types.UnionType):
-        for option in typing.get_args(hint):
+        for option in _written(hint):
             try:
                 return coerce(value, option, where)
             except ValueError:
                 continue
         raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+    if origin is Mapping:  # a table of names to values, e.g. plant.randomise
+        if not isinstance(value, Mapping):
+            raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+        return {key: coerce(v, typing.get_args(hint)[1], f"{where}.{key}") for key, v in value.items()}
     if origin is tuple:
         args = typing.get_args(hint)
         if not isinstance(value, (list, tuple)):
@@ -100,7 +107,15 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
     return built
 
 
+def _written(hint: Any) -> tuple[Any, ...]:
+    """The options of a union that a TOML file can write (None, the default of an optional
+    field, is written by leaving the key out)."""
+    return tuple(option for option in typing.get_args(hint) if option is not type(None))
+
+
 def _finite(value: Any) -> bool:
     if isinstance(value, float):
         return math.isfinite(value)
+    if isinstance(value, Mapping):
+        return all(map(_finite, value.values()))
     return all(map(_finite, value)) if isinstance(value, tuple) else True

@@ -78,7 +78,7 @@ class STrajectory:
         for name in ("centre_x", "centre_y", "tilt_deg"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f"{name} = {getattr(self, name)!r}: must be finite")
-        self.check_reach(SlideParameters())
+        # reach and singularity margin depend on the robot: the scenario checks them with its own
 
     @cached_property
     def segments(self) -> tuple[Segment, ...]:

@@ -29,6 +29,10 @@ class RunMetrics:
     quiet_rms_torque_rate: float         # outside the noise windows
     max_loop_violation: float            # [m]
     wall_s: float
+    max_abs_torque: float = 0.0          # largest torque the drives applied, after their limits [N m]
+    saturated_fraction: float = 0.0      # share of steps with a drive at its torque limit
+    saturation_bursts: int = 0           # runs of consecutive saturated steps
+    longest_saturation_s: float = 0.0    # the longest of them [s]
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -49,11 +53,26 @@ def transition_mask(log: RunLog) -> np.ndarray:
     return in_windows(log.t, windows)
 
 
+SATURATION_TOLERANCE = 1e-9  # relative: a drive within it of the limit is saturated
+
+
+def saturation(log: RunLog) -> tuple[float, int, float]:
+    """(share of stepped steps with a drive at its limit, number of bursts, longest burst [s])."""
+    stepped = np.isfinite(log.applied).all(axis=1)
+    if not np.isfinite(log.torque_limit) or not stepped.any():
+        return 0.0, 0, 0.0
+    at_limit = np.abs(log.applied[stepped]).max(axis=1) >= log.torque_limit * (1.0 - SATURATION_TOLERANCE)
+    edges = np.diff(np.concatenate(([0], at_limit.astype(np.int8), [0])))
+    lengths = np.flatnonzero(edges == -1) - np.flatnonzero(edges == 1)
+    return float(at_limit.mean()), int(lengths.size), float(lengths.max(initial=0) * log.Ts)
+
+
 def run_metrics(log: RunLog) -> RunMetrics:
     error = log.error
     position_error = np.hypot(error[:, 0], error[:, 1])
     rate = np.diff(log.u, axis=0, prepend=log.u[:1]) / log.Ts
     burst = in_windows(log.t, log.noise_windows)
+    fraction, bursts, longest = saturation(log)
     return RunMetrics(
         steps=log.steps,
         status=log.status,
@@ -68,4 +87,8 @@ def run_metrics(log: RunLog) -> RunMetrics:
         quiet_rms_torque_rate=_rms(rate[~burst]),
         max_loop_violation=float(np.max(log.loop_violation, initial=0.0)),
         wall_s=log.wall_s,
+        max_abs_torque=float(np.nanmax(np.abs(log.applied), initial=0.0)),
+        saturated_fraction=fraction,
+        saturation_bursts=bursts,
+        longest_saturation_s=longest,
     )

@@ -5,7 +5,7 @@ Timelines: ``time`` (duration, seconds, ``log.t``) and ``step`` (sequence, k). E
 hierarchy (paths written without the leading ``/``):
 
 =============================  ===========================================================
-``meta/run``                   static TextDocument: scenario, controller, seed, status, ...
+``meta/run``                   static TextDocument: scenario, controller, seed, status, the simulated robot, ...
 ``pose/reference/{x,y,psi}``   Scalars, reference pose r_k, one row per step
 ``pose/actual/{x,y,psi}``      Scalars, true platform pose y_k
 ``error/{x,y,psi}``            Scalars, tracking error y_k - r_k
@@ -165,6 +165,7 @@ def _metadata(log: RunLog) -> str:
         "Ts [s]": log.Ts, "steps": log.steps, "wall time [s]": f"{log.wall_s:.3f}",
         "marks": ", ".join(f"{t:g} s {label}" for t, label in log.marks) or "-",
         "noise windows": ", ".join(f"{a:g}-{b:g} s" for a, b in log.noise_windows) or "-",
+        **{f"simulated robot: {key}": value for key, value in log.robot.items()},
     }
     return "# Run\n\n| field | value |\n| --- | --- |\n" + "".join(f"| {k} | {v} |\n" for k, v in rows.items())
 

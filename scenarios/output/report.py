@@ -9,7 +9,7 @@ from scenarios.evaluation.metrics import AXES
 def outcome_json(outcome: RunOutcome) -> dict:
     """One controller's entry of the JSON output."""
     m = outcome.metrics.as_dict()
-    return {**m, "recording": outcome.recording}
+    return {**m, "recording": outcome.recording, "simulated_robot": outcome.log.robot}
 
 
 def comparison_json(scenario: str, seed: int, outcomes: dict[str, RunOutcome],

@@ -90,7 +90,7 @@ def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) ->
             raise ValueError(f"--out {str(out)!r}: cannot create folder {str(folder)!r} "
                              f"({error.strerror})") from None
         check_output_path(Path(out))
-    slide = MovingSlide(scenario.robot)
+    slide = MovingSlide(scenario.robot.parameters)   # the controllers' nominal model
     reference = scenario_reference(scenario)
     log = simulate(scenario, build_controller(controller, scenario, slide), seed, slide, reference)
     recording, pending = None, []

@@ -1,10 +1,13 @@
 """The five controllers of a scenario, by name: mpc, mpc-tuned (both re-linearising the
-Pinocchio model every step) and the static h2, hinf, anisotropic gains."""
+Pinocchio model every step: eqs. 37-38, or the exact discrete Jacobian with model = "jacobian";
+constrained to the drives' limits if asked) and the static h2, hinf, anisotropic gains
+(clipped at the drives' torque limit). All of them know the nominal robot ``[robot]`` only."""
 
 from __future__ import annotations
 
 from controllers import MPC, Controller, StaticFeedback, TunedMPC, measurement_noise_error_std
 from robot import MovingSlide
+from robot.jacobian import JacobianModel
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.simulation.gains import averaged_plant_matrices, scenario_gains
 from scenarios.definition.tables import did_you_mean
@@ -22,15 +25,22 @@ def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Contr
     Ts = scenario.timing.Ts
     entries = scenario.controllers
     if name in ("mpc", "mpc-tuned"):
-        def linearise(y, yd):
-            return slide.discrete_model(y, yd, Ts)   # eqs. 37-38 at the current state
+        entry = entries.entry(name)
+        if entry.model == "jacobian":
+            jacobian = JacobianModel(slide)
+
+            def linearise(y, yd, u):
+                return jacobian.discrete(y, yd, u, Ts)  # exact Jacobian at (x_k, u_{k-1})
+        else:
+            def linearise(y, yd):
+                return slide.discrete_model(y, yd, Ts)   # eqs. 37-38 at the current state
         if name == "mpc":
-            return MPC(entries.mpc.settings(Ts), linearise, name=name)
+            return MPC(entries.mpc.settings(Ts, scenario.robot), linearise, name=name)
         nominal = entries.mpc_tuned.nominal_error_std
         if nominal == 0.0:
             # ERRATA 11: the nominal measurement noise gives the identical-settings weight
             A, _ = averaged_plant_matrices(scenario)
             nominal = measurement_noise_error_std(scenario.noise.measurement_std, A)
-        return TunedMPC(entries.mpc_tuned.tuned_settings(Ts, nominal), linearise, name=name)
+        return TunedMPC(entries.mpc_tuned.tuned_settings(Ts, scenario.robot, nominal), linearise, name=name)
     result = scenario_gains(scenario, name)
-    return StaticFeedback(name, result.Kx, result.Kr)
+    return StaticFeedback(name, result.Kx, result.Kr, torque_limit=scenario.robot.torque_limit)

@@ -37,7 +37,7 @@ def _averaged(scenario_key: tuple) -> tuple[np.ndarray, np.ndarray]:
 
 def averaged_plant_matrices(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
     """(A, B): mean of A_k, B_k of eqs. 37-38 along one traversal of the scenario's S."""
-    A, B = _averaged((scenario.trajectory, scenario.robot, scenario.timing.Ts))
+    A, B = _averaged((scenario.trajectory, scenario.robot.parameters, scenario.timing.Ts))  # nominal
     return A.copy(), B.copy()
 
 

@@ -1,7 +1,10 @@
-"""The stepping loop: each Ts, read MuJoCo's state, add the scenario's noise, call the
-controller, hold its torques over the physics substeps.
+"""The stepping loop: each Ts, read MuJoCo's state, sense it (encoders, delay), add the
+scenario's noise, call the controller, hold its torques over the physics substeps.
 
-``simulate`` is a pure function of (scenario, controller, seed): the noise is drawn up front
+The MuJoCo robot is the scenario's simulated one (:mod:`scenarios.simulation.robot`: the
+``[plant]`` differences the controllers do not know, drives saturating at the torque limit);
+the torque the drives applied is logged beside the commanded one. ``simulate`` is a pure
+function of (scenario, controller, seed): the noise and the randomised robot are drawn up front
 from the seed, the plant is built fresh, and nothing global is touched. It never raises for
 a run that goes wrong: a divergence (non-finite state or torque, tracking error beyond the
 scenario's limits, a pose near a singularity) or a Ctrl-C ends the run early and the
@@ -16,9 +19,10 @@ import time
 import numpy as np
 
 from controllers import Controller
-from robot import MovingSlide, MujocoPlant
+from robot import MovingSlide
 from scenarios.definition.settings import Scenario
 from scenarios.definition.disturbances import draw_noise
+from scenarios.simulation.robot import Sensor, build_plant, robot_description, simulated_slide
 from scenarios.simulation.runlog import RunLog
 from scenarios.definition.trajectory import ReferenceSamples
 
@@ -70,14 +74,17 @@ def simulate(
     slide: MovingSlide,
     reference: ReferenceSamples,
 ) -> RunLog:
-    """Run ``controller`` against MuJoCo over the scenario's reference."""
+    """Run ``controller`` against the scenario's simulated robot over its reference; ``slide``
+    is the controllers' (nominal) model, whose geometry the singularity check uses."""
     Ts = scenario.timing.Ts
     t = reference.t
     steps = t.size
     noise = draw_noise(scenario.noise, t, seed)
-    plant = MujocoPlant(slide, control_period=Ts, timestep=scenario.timing.physics_step,
-                        integrator=scenario.timing.integrator)
+    robot = simulated_slide(scenario, seed)
+    plant = build_plant(scenario, robot)
     plant.reset(reference.y[0], reference.yd[0])
+    sensor = Sensor(robot.differences, robot, Ts)
+    sensor.reset(reference.y[0])
     controller.reset()
     horizon = controller.horizon
     windows = padded_reference(reference.y, horizon)
@@ -86,6 +93,7 @@ def simulate(
     yd_log = np.full((steps, 3), np.nan)
     measured = np.full((steps, 6), np.nan)
     u_log = np.full((steps, 4), np.nan)
+    applied = np.full((steps, 4), np.nan)
     violation = np.full(steps, np.nan)
     extras: dict[str, list[float]] = {}
     status = "completed"
@@ -95,7 +103,7 @@ def simulate(
         for k in range(steps):
             y, yd = plant.state()
             x = np.concatenate((y, yd))
-            x_meas = x + noise.measurement[k]
+            x_meas = sensor.measure(plant, x) + noise.measurement[k]
             r = windows[k:k + horizon + 1]
             u = controller.step(x_meas, r)
             y_log[k], yd_log[k], measured[k], u_log[k] = y, yd, x_meas, u
@@ -108,6 +116,7 @@ def simulate(
                 status = f"diverged at t = {t[k]:.2f} s: {why}"
                 break
             plant.step(u, platform_wrench=noise.process[k])
+            applied[k] = plant.applied_torque
             violation[k] = plant.loop_violation()
         else:
             k = steps
@@ -132,6 +141,9 @@ def simulate(
         yd=yd_log[:done],
         measured=measured[:done],
         u=u_log[:done],
+        applied=applied[:done],
+        torque_limit=scenario.robot.torque_limit,
+        robot=robot_description(scenario, robot),
         noise_std=(noise.level * max(scenario.noise.measurement_std, scenario.noise.process_std))[:done],
         loop_violation=violation[:done],
         marks=reference.marks,

@@ -7,6 +7,7 @@ Arrays have one row per control step k (time t_k = k Ts). Rows that were not rea
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,8 +23,9 @@ class RunLog:
     reference: np.ndarray         # (N, 3) reference pose r_k = (x, y, psi)
     y: np.ndarray                 # (N, 3) true platform pose from MuJoCo at t_k
     yd: np.ndarray                # (N, 3) true platform velocity at t_k
-    measured: np.ndarray          # (N, 6) state the controller saw (true state + measurement noise)
-    u: np.ndarray                 # (N, 4) drive torques held over [t_k, t_k + Ts) [N m]
+    measured: np.ndarray          # (N, 6) state the controller saw (sensed state + measurement noise)
+    u: np.ndarray                 # (N, 4) drive torques commanded for [t_k, t_k + Ts) [N m]
+    applied: np.ndarray           # (N, 4) torques the drives applied (after their limits) [N m]; nan: not stepped
     noise_std: np.ndarray         # (N,) standard deviation of the noise active at step k
     loop_violation: np.ndarray    # (N,) loop-closure violation after the step [m]
     marks: tuple[tuple[float, str], ...] = ()          # segment changes (time, label)
@@ -31,6 +33,8 @@ class RunLog:
     status: str = "completed"     # "completed", "diverged: <why>" or "interrupted"
     wall_s: float = 0.0           # wall time of the stepping loop
     extras: dict[str, np.ndarray] = field(default_factory=dict)  # controller-specific series, e.g. tuned q_y
+    torque_limit: float = math.inf  # the drives' limit [N m] (inf: none)
+    robot: dict = field(default_factory=dict)  # the simulated robot's actual parameters (robot_description)
 
     @property
     def steps(self) -> int:

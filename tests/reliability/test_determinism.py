@@ -17,6 +17,7 @@ import pytest
 from scenarios.definition.settings import CONTROLLERS, load_scenario
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.running.experiment import compare, recording_path
+from scenarios.output.report import outcome_json
 from scenarios.output.recording import SCALAR_SERIES, extras_path, read_scalar_series
 from scenarios.simulation.runlog import RunLog
 
@@ -104,7 +105,7 @@ def test_two_other_processes_give_the_same_json_and_series(
         assert document["claims"] == documents["fresh"]["claims"]
         assert list(document["controllers"]) == list(CONTROLLERS)
         for name, entry in document["controllers"].items():
-            assert _without_timing(entry) == _without_timing(first[name].metrics.as_dict()), name
+            assert _without_timing(entry) == _without_timing(outcome_json(first[name])), name
     for name in CONTROLLERS:
         mine = recording_path(first_folder, scenario, name, SEED)
         for key in caches:

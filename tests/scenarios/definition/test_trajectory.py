@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from robot import MovingSlide
+from robot import MovingSlide, SlideParameters
 from scenarios.definition.trajectory import STrajectory
 
 TS = 0.01
@@ -72,9 +72,9 @@ def test_whole_path_in_reach_far_from_singularities(ref):
 
 def test_segment_out_of_reach_is_named():
     with pytest.raises(ValueError, match=r"segment 'arc 1' passes .*singularity margin 0.\d+, allowed >= 0.2"):
-        STrajectory(centre_x=0.068)
+        STrajectory(centre_x=0.068).check_reach(SlideParameters())
     with pytest.raises(ValueError, match=r"segment 'line 1': pose y = \[.*\] is out of reach"):
-        STrajectory(centre_x=-0.2)
+        STrajectory(centre_x=-0.2).check_reach(SlideParameters())
 
 
 @pytest.mark.parametrize("field, value", [("radius", 0.0), ("motion", -1.0), ("line_length", float("nan"))])
