@@ -36,6 +36,26 @@ def least_largest(u: np.ndarray, n: np.ndarray) -> np.ndarray:
     return np.abs(u[:, None, :] + t[:, :, None] * n[:, None, :]).max(axis=2).min(axis=1)
 
 
+def drive_torques(params: SlideParameters, differences: PlantDifferences,
+                  reference: ReferenceSamples) -> tuple[np.ndarray, np.ndarray]:
+    """(u, n), each (N, 4): torques with which the robot ``params`` + ``differences`` follows
+    ``reference`` exactly at each sample, and the unit internal-force direction (g n = 0): every
+    u + t n does the same."""
+    slide = MovingSlide(params, differences)
+    S = slide.kinematics.jacobian(reference.y)                        # (N, 11, 3)
+    rates = np.einsum("nij,nj->ni", S, reference.yd)                  # q' = S y'
+    crank, elbow = rates[:, CRANKS], rates[:, ELBOWS]
+    u = np.empty((reference.t.size, 4))
+    null = np.empty_like(u)
+    for k, (y, yd, ydd) in enumerate(zip(reference.y, reference.yd, reference.ydd)):
+        f, g = slide.dynamics(y, yd)
+        null[k] = np.linalg.svd(g)[2][-1]                             # g n = 0
+        passive = np.linalg.lstsq(S[k, CRANKS].T, S[k, ELBOWS].T @ (differences.passive_damping * elbow[k]),
+                                  rcond=None)[0]
+        u[k] = np.linalg.lstsq(g, ydd - f, rcond=None)[0] + passive   # eq. 36 solved for u
+    return u + differences.joint_damping * crank + differences.joint_friction * np.sign(crank), null
+
+
 def needed_torque(params: SlideParameters, differences: PlantDifferences,
                   reference: ReferenceSamples) -> np.ndarray:
     """(N,) the smallest largest drive torque [N m] with which the robot ``params`` +
@@ -49,18 +69,4 @@ def needed_torque(params: SlideParameters, differences: PlantDifferences,
     >>> bool(tau[0] == 0.0 and tau.max() > 0.0)       # at rest the horizontal robot needs none
     True
     """
-    slide = MovingSlide(params, differences)
-    S = slide.kinematics.jacobian(reference.y)                        # (N, 11, 3)
-    rates = np.einsum("nij,nj->ni", S, reference.yd)                  # q' = S y'
-    crank, elbow = rates[:, CRANKS], rates[:, ELBOWS]
-    u = np.empty((reference.t.size, 4))
-    null = np.empty_like(u)
-    for k, (y, yd, ydd) in enumerate(zip(reference.y, reference.yd, reference.ydd)):
-        f, g = slide.dynamics(y, yd)
-        _, _, vt = np.linalg.svd(g)
-        null[k] = vt[-1]                                              # g n = 0
-        passive = np.linalg.lstsq(S[k, CRANKS].T, S[k, ELBOWS].T @ (differences.passive_damping * elbow[k]),
-                                  rcond=None)[0]
-        u[k] = np.linalg.lstsq(g, ydd - f, rcond=None)[0] + passive
-    u += differences.joint_damping * crank + differences.joint_friction * np.sign(crank)
-    return least_largest(u, null)
+    return least_largest(*drive_torques(params, differences, reference))

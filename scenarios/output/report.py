@@ -24,17 +24,29 @@ HEADER = ("controller", "rms x", "rms y", "rms psi", "max |e_xy|", "at changes",
 UNITS = ("", "[mm]", "[mm]", "[mrad]", "[mm]", "[mm]", "[N m]", "[N m/s]", "[s]", "")
 
 
-def _row(name: str, outcome: RunOutcome) -> tuple[str, ...]:
+SATURATION_HEADER = ("max |u|", "saturated", "longest")
+SATURATION_UNITS = ("[N m]", "[%]", "[s]")
+
+
+def _row(name: str, outcome: RunOutcome, saturating: bool) -> tuple[str, ...]:
     m = outcome.metrics
     max_xy = max(m.max_error["x"], m.max_error["y"])
+    drives = (f"{m.max_abs_torque:.4f}", f"{m.saturated_fraction * 100:.1f}",
+              f"{m.longest_saturation_s:.2f}") if saturating else ()
     return (name, *(f"{m.rms_error[a] * 1e3:.4f}" for a in AXES), f"{max_xy * 1e3:.4f}",
             f"{m.transition_rms_position_error * 1e3:.4f}", f"{m.rms_torque:.4f}",
-            f"{m.rms_torque_rate:.3f}", f"{m.wall_s:.2f}", m.status)
+            f"{m.rms_torque_rate:.3f}", *drives, f"{m.wall_s:.2f}", m.status)
 
 
 def table(outcomes: dict[str, RunOutcome]) -> str:
-    rows = [HEADER, UNITS] + [_row(name, o) for name, o in outcomes.items()]
-    widths = [max(len(row[i]) for row in rows) for i in range(len(HEADER) - 1)]
+    """One row per run; with a torque limit also the largest applied torque, the share of steps
+    saturated and the longest saturated stretch."""
+    saturating = any(o.log.robot.get("torque_limit") is not None for o in outcomes.values())
+    extra = SATURATION_HEADER if saturating else ()
+    header = (*HEADER[:-2], *extra, *HEADER[-2:])
+    units = (*UNITS[:-2], *(SATURATION_UNITS if saturating else ()), *UNITS[-2:])
+    rows = [header, units] + [_row(name, o, saturating) for name, o in outcomes.items()]
+    widths = [max(len(row[i]) for row in rows) for i in range(len(header) - 1)]
     lines = []
     for row in rows:
         cells = [row[0].ljust(widths[0])] + [c.rjust(w) for c, w in zip(row[1:-1], widths[1:])]

@@ -1,5 +1,6 @@
 """``moving-slide model``: our averaged model along the S next to the paper's eqs. (39)-(40),
-or the robot's MJCF for the MuJoCo viewer."""
+or the MJCF of the robot a scenario simulates (with its ``[plant]`` differences, drive limits
+and integrator) for the MuJoCo viewer."""
 
 from __future__ import annotations
 
@@ -12,7 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from robot import MovingSlide, averaged_model
+from scenarios.definition.settings import Scenario, load_scenario
 from scenarios.definition.trajectory import STrajectory
+from scenarios.simulation.robot import simulated_mjcf
 from synthesis.plant import PAPER_A, PAPER_B
 
 PAPER_TS = 0.01                       # sampling period of eqs. (39)-(40)
@@ -22,25 +25,35 @@ COUPLING = ((2, 3), (2, 4), (5, 3), (5, 4))   # psi-row velocity couplings of A
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "model", help="averaged robot model vs the paper, or the MJCF",
-        description="Averages the discrete model (eq. 37) along the default S trajectory and "
-                    "compares it with the paper's A, B (eqs. 39-40, B[4,1] fixed per ERRATA 1).")
+        description="Averages the discrete model (eq. 37) of the scenario's nominal robot along "
+                    "its S trajectory and compares it with the paper's A, B (eqs. 39-40, B[4,1] "
+                    "fixed per ERRATA 1); or writes the MJCF of the robot the scenario simulates.")
+    parser.add_argument("--scenario", default=None, metavar="SCENARIO",
+                        help="a shipped scenario name or a .toml path (default: the built-in defaults)")
+    parser.add_argument("--seed", type=int, default=None,
+                        help="the seed whose randomised robot --mjcf writes (default: the scenario's)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.add_argument("--mjcf", type=Path, metavar="FILE",
-                        help="write the MJCF to FILE (open with: python -m mujoco.viewer --mjcf FILE)")
+                        help="write the MJCF of the simulated robot to FILE (open with: "
+                             "python -m mujoco.viewer --mjcf FILE)")
     parser.set_defaults(handler=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    slide = MovingSlide()
+    scenario = Scenario(name="default") if args.scenario is None else load_scenario(args.scenario)
+    seed = scenario.seed if args.seed is None else args.seed
+    if seed < 0:
+        raise ValueError(f"--seed: must be an integer >= 0, got {seed}")
+    slide = MovingSlide(scenario.robot.parameters)
     if args.mjcf is not None:
         try:
-            args.mjcf.write_text(slide.mjcf())
+            args.mjcf.write_text(simulated_mjcf(scenario, seed))
         except OSError as error:
             raise ValueError(f"--mjcf: cannot write {args.mjcf}: {error.strerror}") from None
         print(f"wrote {args.mjcf} (python -m mujoco.viewer --mjcf {args.mjcf})", file=sys.stderr)
         if not args.json:
             return 0
-    report = compare_with_paper(slide, STrajectory())
+    report = compare_with_paper(slide, scenario.trajectory)
     print(json.dumps(report, indent=2) if args.json else table(report))
     return 0
 
