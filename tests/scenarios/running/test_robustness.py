@@ -11,15 +11,9 @@ from robot.stability import closed_loop_radius
 from scenarios.definition.disturbances import in_windows
 from scenarios.definition.settings import load_scenario
 from scenarios.running.experiment import run_one
-from scenarios.running.robustness import (
-    CONFIRM_STEP,
-    Boundary,
-    PredictivePoint,
-    largest_stable_ratios,
-    mismatched,
-    predicted_boundary,
-    radius_curves,
-)
+from scenarios.running.robustness import (CONFIRM_STEP, PLATFORM_RANGE, SCALE_RANGE, STATIC, Boundary,
+                                          PredictivePoint, boundary, largest_stable_ratios, mismatched,
+                                          predicted_boundary, radius_curves)
 from scenarios.simulation.gains import scenario_gains
 
 
@@ -37,6 +31,18 @@ def test_best_h2_boundary_in_platform_mass_is_confirmed_by_mujoco():
     assert statuses[edge + CONFIRM_STEP] == "completed", statuses
     assert statuses[edge - CONFIRM_STEP].startswith("diverged"), statuses
     assert boundary.holds
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["paper-identical", "paper-best"])
+def test_every_static_boundary_is_confirmed_by_mujoco(name):
+    """The full table of `moving-slide robustness`: every design, both mismatches, both ways."""
+    scenario = load_scenario(name)
+    for controller in STATIC:
+        for key, limits in (("platform", PLATFORM_RANGE), ("mass_scale", SCALE_RANGE)):
+            for limit in limits:
+                found = boundary(scenario, controller, key, limit)
+                assert found.holds, found
 
 
 def test_largest_stable_ratios_stop_at_the_first_divergence():
