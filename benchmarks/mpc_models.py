@@ -106,9 +106,10 @@ def main(argv: list[str] | None = None) -> None:
             scenario, noise=dataclasses.replace(scenario.noise, measurement_std=0.0),
             controllers=dataclasses.replace(entries, mpc_tuned=dataclasses.replace(entries.mpc_tuned,
                                                                                   nominal_error_std=nominal)))
-    slide = MovingSlide(scenario.robot)
-    robot = MovingSlide(dataclasses.replace(scenario.robot, platform_mass=args.platform_mass
-                                            * scenario.robot.platform_mass))   # the simulated one
+    slide = MovingSlide(scenario.robot.parameters)     # the controllers' model
+    # the simulated robot: the platform's mass times --platform-mass ([plant] payload_mass)
+    scenario = dataclasses.replace(scenario, plant=dataclasses.replace(
+        scenario.plant, payload_mass=(args.platform_mass - 1.0) * scenario.robot.platform_mass))
     reference = scenario_reference(scenario)
     seeds = range(scenario.seed, scenario.seed + args.seeds)
     print(f"{scenario.name}: {len(reference.t)} steps, seeds {list(seeds)}, torque limit {args.torque_limit}, "
@@ -121,7 +122,7 @@ def main(argv: list[str] | None = None) -> None:
             rows = []
             for seed in seeds:
                 controller = variant(name, scenario, slide, model, args.torque_limit)
-                log = simulate(scenario, controller, seed, robot, reference)
+                log = simulate(scenario, controller, seed, slide, reference)
                 m = run_metrics(log)
                 position = np.hypot(log.error[:, 0], log.error[:, 1])
                 rows.append((m.rms_position_error, float(position.max()), m.rms_error["psi"], m.rms_torque,
@@ -131,7 +132,7 @@ def main(argv: list[str] | None = None) -> None:
             print(f"{name:<10} {model:<9} {1e6 * mean[0]:10.2f} {1e6 * mean[1]:10.2f} {1e3 * mean[2]:12.4f} "
                   f"{mean[3]:7.4f} {mean[4]:7.4f} {mean[5]:9.3f} {mean[6]:8.0f}  {status}")
     print("step_us: the closed loop's wall time per step (controller and MuJoCo), mean over the seeds")
-    log = simulate(scenario, variant("mpc", scenario, slide, "sdc", args.torque_limit), scenario.seed, robot, reference)
+    log = simulate(scenario, variant("mpc", scenario, slide, "sdc", args.torque_limit), scenario.seed, slide, reference)
     for name in ("mpc", "mpc-tuned"):
         for model in MODELS:
             controller = variant(name, scenario, slide, model, args.torque_limit)
