@@ -262,9 +262,11 @@ class Scenario:
             need = np.concatenate([needed_torque(self.robot.parameters, self.plant, samples)
                                    for samples in ((once, back) if self.repeat > 1 else (once,))])
             if limit < need.max():
-                k = int(np.argmax(need)) % once.t.size
+                k = int(np.argmax(need))
+                where = (f"at t = {once.t[k]:.2f} s" if k < once.t.size else
+                         f"{once.t[k - once.t.size]:.2f} s into the way back")
                 raise ValueError(f"robot.torque_limit = {limit!r}: the reference needs {need.max():.4g} N m "
-                                 f"(the simulated robot following it exactly, at t = {once.t[k]:.2f} s), "
+                                 f"(the simulated robot following it exactly, {where}), "
                                  f"allowed >= {need.max():.4g} N m")
         unlimited = not (math.isfinite(limit) or math.isfinite(self.robot.torque_rate_limit))
         for name in ("mpc", "mpc_tuned"):

@@ -9,8 +9,9 @@ Static gains (h2, hinf, anisotropic): the stability boundary along two mismatche
 predicted where the spectral radius of A + B Kx (eq. 7) on the mismatched robot's averaged
 model (eqs. 39-40, :mod:`robot.stability`) crosses 1 — the gain was designed on the nominal
 one — and confirmed by MuJoCo runs of the scenario at the boundary -+ ``CONFIRM_STEP``: the
-stable side must complete, the unstable side diverge. No boundary up to the searched limit
-is confirmed by a run at the limit.
+stable side must complete, the unstable side diverge (if it completes, runs further out find
+where MuJoCo does diverge). No boundary up to the searched limit is confirmed by a run at the
+limit.
 
 Predictive controllers (mpc, mpc-tuned, with the model "sdc" of eqs. 37-38 or the exact
 "jacobian"): the RMS tracking error and torque of MuJoCo runs against the platform mass
@@ -37,6 +38,7 @@ MISMATCHES = ("platform", "mass_scale")
 PLATFORM_RANGE = (0.1, 5.0)   # platform mass ratio searched: a tenth of it to five times it
 SCALE_RANGE = (0.1, 5.0)      # mass_scale searched
 CONFIRM_STEP = 0.02           # MuJoCo runs at the predicted boundary -+ this (a ratio)
+OUTWARD_STEPS = 5             # if the outer run completes: further runs CONFIRM_STEP apart, outward
 PREDICTIVE_RATIOS = (0.1, 0.2, 0.4, 0.6, 0.8, 0.9, 1.0, 1.5, 2.0, 3.0, 5.0)
 
 
@@ -67,11 +69,19 @@ class Boundary:
 
     @property
     def holds(self) -> bool:
-        """Whether MuJoCo agrees: completed on the stable side, diverged on the other."""
+        """Whether MuJoCo agrees: completed on the stable side, diverged on the other (the first
+        run outside the boundary)."""
         if self.predicted is None:
             return all(status == "completed" for status in self.confirmed.values())
-        inside = min(self.confirmed, key=lambda v: abs(v - 1.0))
-        return all((status == "completed") == (value == inside) for value, status in self.confirmed.items())
+        ordered = sorted(self.confirmed, key=lambda v: abs(v - 1.0))
+        return (len(ordered) == 2 and self.confirmed[ordered[0]] == "completed"
+                and self.confirmed[ordered[1]].startswith("diverged"))
+
+    @property
+    def mujoco_edge(self) -> float | None:
+        """The first value, going outward, at which the MuJoCo run diverged (None: none did)."""
+        diverged = [v for v, status in self.confirmed.items() if status.startswith("diverged")]
+        return min(diverged, key=lambda v: abs(v - 1.0)) if diverged else None
 
 
 def predicted_boundary(scenario: Scenario, controller: str, key: str, limit: float,
@@ -87,14 +97,24 @@ def predicted_boundary(scenario: Scenario, controller: str, key: str, limit: flo
 def boundary(scenario: Scenario, controller: str, key: str, limit: float, confirm: bool = True) -> Boundary:
     """The predicted boundary and, with ``confirm``, the MuJoCo runs either side of it."""
     edge = predicted_boundary(scenario, controller, key, limit)
+    confirmed: dict[float, str] = {}
+
+    def status(value: float) -> str:
+        value = round(float(value), 6)
+        confirmed[value] = run_one(mismatched(scenario, key, value), controller, scenario.seed, None).log.status
+        return confirmed[value]
+
+    if not confirm:
+        return Boundary(scenario.name, controller, key, limit, edge, confirmed)
     if edge is None:
-        values = [limit]
+        status(limit)
     else:
         toward = np.sign(limit - 1.0)
-        values = [edge - toward * CONFIRM_STEP, edge + toward * CONFIRM_STEP]
-    confirmed = {round(float(v), 6): run_one(mismatched(scenario, key, float(v)), controller,
-                                             scenario.seed, None).log.status
-                 for v in values} if confirm else {}
+        status(edge - toward * CONFIRM_STEP)
+        for step in range(1, 1 + OUTWARD_STEPS):   # a completed outer run: find where MuJoCo diverges
+            value = edge + toward * step * CONFIRM_STEP
+            if (value - limit) * toward > 0 or status(value) != "completed":
+                break
     return Boundary(scenario.name, controller, key, limit, edge, confirmed)
 
 

@@ -51,7 +51,8 @@ def boundaries_table(boundaries: list[Boundary], platform_mass: float) -> str:
     for b in boundaries:
         payload = "" if b.predicted is None or b.key != "platform" else f"{(b.predicted - 1) * platform_mass:+.3f}"
         runs = ", ".join(f"{v:g}: {s.split(':')[0]}" for v, s in b.confirmed.items()) or "-"
-        agree = "" if not b.confirmed else ("  agrees" if b.holds else "  DISAGREES")
+        agree = "" if not b.confirmed else ("  agrees" if b.holds else
+                                            f"  DISAGREES (MuJoCo diverges at {_value(b.mujoco_edge)})")
         lines.append(f"{b.weights:<16} {b.controller:<12} {b.key:<11} {b.limit:>9g} {_value(b.predicted):>9} "
                      f"{payload:>9}  {runs}{agree}")
     return "\n".join(lines)
@@ -78,8 +79,12 @@ def summary(boundaries: list[Boundary], points: list[PredictivePoint]) -> list[d
                    "mass_scale": [None, None], "by": "prediction"}
             rows.append(row)
         if b.confirmed:
-            confirmed = b.holds and row["by"] != "prediction (MuJoCo disagrees)"
-            row["by"] = "prediction, MuJoCo-confirmed" if confirmed else "prediction (MuJoCo disagrees)"
+            if not b.holds:
+                row["by"] = "prediction; MuJoCo diverges only at " + ", ".join(
+                    f"{r.mujoco_edge:.3g}" for r in boundaries if r.controller == b.controller
+                    and r.weights == b.weights and r.confirmed and not r.holds and r.mujoco_edge is not None)
+            elif row["by"] == "prediction":
+                row["by"] = "prediction, MuJoCo-confirmed"
         row[b.key][0 if b.limit < 1.0 else 1] = b.limit if b.predicted is None else b.predicted
     groups = sorted({(p.weights, p.controller, p.model) for p in points})
     for weights, controller, model in groups:
@@ -120,7 +125,8 @@ def handle(args: argparse.Namespace) -> int:
     rows = summary(boundaries, points)
     platform_mass = scenarios[0].robot.platform_mass if scenarios else math.nan
     if args.json:
-        print(json.dumps({"boundaries": [b.__dict__ | {"holds": b.holds} for b in boundaries],
+        print(json.dumps({"boundaries": [b.__dict__ | {"holds": b.holds, "mujoco_edge": b.mujoco_edge}
+                                         for b in boundaries],
                           "predictive": [p.__dict__ for p in points], "summary": rows}))
     else:
         print("Static gains: stability boundary (spectral radius of A + B Kx on the mismatched robot's "
