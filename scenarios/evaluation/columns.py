@@ -34,6 +34,10 @@ UNITS: dict[str, str] = {
     "quiet_rms_torque_rate": "Nm_per_s",
     "max_loop_violation": "m",
     "wall_s": "",  # already named with its unit
+    "max_abs_torque": "Nm",
+    "saturated_fraction": "",     # a share of the steps
+    "saturation_bursts": "",      # a count
+    "longest_saturation_s": "",   # already named with its unit
 }
 
 

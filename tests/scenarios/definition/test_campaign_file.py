@@ -55,7 +55,8 @@ def test_digest_depends_on_settings_not_on_names() -> None:
 
 
 @pytest.mark.parametrize("document, message", [
-    ({"grid": {"plant.nothing": [1.0]}}, "'plant.nothing' is not a scenario field: the scenario has no 'plant'"),
+    ({"grid": {"plant.nothing": [1.0]}}, "'plant.nothing' is not a scenario field: plant has no 'nothing'"),
+    ({"grid": {"robots.mass": [1.0]}}, "'robots.mass' is not a scenario field: the scenario has no 'robots'"),
     ({"grid": {"noise.measurment_std": [1.0]}}, "did you mean 'measurement_std'"),
     ({"grid": {"noise": [1.0]}}, "'noise' is a table; name one of its fields"),
     ({"grid": {"noise.measurement_std.x": [1.0]}}, "noise.measurement_std is a value, not a table"),
