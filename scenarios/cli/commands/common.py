@@ -15,7 +15,8 @@ EXIT_INTERRUPTED = 130
 
 def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", metavar="SCENARIO",
-                        help="a shipped scenario name (paper-identical, paper-best) or a .toml path")
+                        help="a shipped scenario name (paper-identical, paper-best, payload-heavy, payload-light, "
+                             "saturated) or a .toml path")
     parser.add_argument("--seed", type=int, default=None,
                         help="noise seed (an integer; default: the scenario's seed)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")

@@ -14,9 +14,19 @@ import numpy as np
 
 from scenarios.cli.commands.common import say
 from scenarios.definition.settings import load_scenario
-from scenarios.running.robustness import (MISMATCHES, PLATFORM_RANGE, PREDICTIVE, SCALE_RANGE, STATIC,
-                                          Boundary, PredictivePoint, boundary, largest_stable_ratios,
-                                          predictive_sweep, radius_curves)
+from scenarios.running.robustness import (
+    MISMATCHES,
+    PLATFORM_RANGE,
+    PREDICTIVE,
+    SCALE_RANGE,
+    STATIC,
+    Boundary,
+    PredictivePoint,
+    boundary,
+    largest_stable_ratios,
+    predictive_sweep,
+    radius_curves,
+)
 
 MODELS = ("sdc", "jacobian")
 
@@ -45,8 +55,8 @@ def _value(v: float | None) -> str:
 
 
 def boundaries_table(boundaries: list[Boundary], platform_mass: float) -> str:
-    lines = [f"{'weights':<16} {'design':<12} {'mismatch':<11} {'searched':>9} {'boundary':>9} "
-             f"{'payload':>9}  MuJoCo either side",
+    lines = [(f"{'weights':<16} {'design':<12} {'mismatch':<11} {'searched':>9} {'boundary':>9} "
+              f"{'payload':>9}  MuJoCo either side"),
              f"{'':<16} {'':<12} {'':<11} {'to':>9} {'(radius 1)':>9} {'[kg]':>9}"]
     for b in boundaries:
         payload = "" if b.predicted is None or b.key != "platform" else f"{(b.predicted - 1) * platform_mass:+.3f}"
@@ -59,8 +69,9 @@ def boundaries_table(boundaries: list[Boundary], platform_mass: float) -> str:
 
 
 def predictive_table(points: list[PredictivePoint]) -> str:
-    lines = [f"{'weights':<16} {'controller':<10} {'model':<9} {'ratio':>6} {'rms e_xy':>9} {'rms u':>8} "
-             f"{'max |u|':>8}  status", f"{'':<16} {'':<10} {'':<9} {'':>6} {'[mm]':>9} {'[N m]':>8} {'[N m]':>8}"]
+    lines = [(f"{'weights':<16} {'controller':<10} {'model':<9} {'ratio':>6} {'rms e_xy':>9} {'rms u':>8} "
+              f"{'max |u|':>8}  status"),
+             f"{'':<16} {'':<10} {'':<9} {'':>6} {'[mm]':>9} {'[N m]':>8} {'[N m]':>8}"]
     for p in points:
         lines.append(f"{p.weights:<16} {p.controller:<10} {p.model:<9} {p.ratio:>6g} "
                      f"{p.rms_position_error * 1e3:>9.4f} {p.rms_torque:>8.4f} {p.max_abs_torque:>8.4f}  "

@@ -11,9 +11,19 @@ from robot.stability import closed_loop_radius
 from scenarios.definition.disturbances import in_windows
 from scenarios.definition.settings import load_scenario
 from scenarios.running.experiment import run_one
-from scenarios.running.robustness import (CONFIRM_STEP, PLATFORM_RANGE, SCALE_RANGE, STATIC, Boundary,
-                                          PredictivePoint, boundary, largest_stable_ratios, mismatched,
-                                          predicted_boundary, radius_curves)
+from scenarios.running.robustness import (
+    CONFIRM_STEP,
+    PLATFORM_RANGE,
+    SCALE_RANGE,
+    STATIC,
+    Boundary,
+    PredictivePoint,
+    boundary,
+    largest_stable_ratios,
+    mismatched,
+    predicted_boundary,
+    radius_curves,
+)
 from scenarios.simulation.gains import scenario_gains
 
 
