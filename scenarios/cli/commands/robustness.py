@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from controllers.mpc import MODELS
 from scenarios.cli.commands.common import say
 from scenarios.definition.settings import load_scenario
 from scenarios.running.robustness import (
@@ -27,8 +28,6 @@ from scenarios.running.robustness import (
     predictive_sweep,
     radius_curves,
 )
-
-MODELS = ("sdc", "jacobian")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
