@@ -107,7 +107,8 @@ def summary(boundaries: list[Boundary], points: list[PredictivePoint]) -> list[d
 
 def summary_table(rows: list[dict]) -> str:
     def span(pair) -> str:
-        return "-" if pair[0] is None else f"{pair[0]:.3g} .. {pair[1]:.3g}"
+        low, high = ("?" if v is None else f"{v:.3g}" for v in pair)
+        return "-" if pair == [None, None] else f"{low} .. {high}"
     lines = [f"{'weights':<16} {'controller':<20} {'platform ratio':>15} {'mass_scale':>15}  from"]
     lines += [f"{r['weights']:<16} {r['controller']:<20} {span(r['platform']):>15} {span(r['mass_scale']):>15}  {r['by']}"
               for r in rows]
