@@ -7,7 +7,7 @@ poses are logged in mm and mrad (velocities in mm/s, mrad/s): the units are in t
 names. Entity hierarchy (paths written without the leading ``/``):
 
 ===================================  =====================================================
-``meta/run``                         static TextDocument: run, settings, final metrics
+``meta/run``                         static TextDocument: run, simulated robot, settings, final metrics
 ``pose/reference/{x,y,psi}``         Scalars, reference pose r_k [mm, mm, mrad]
 ``pose/actual/{x,y,psi}``            Scalars, true platform pose y_k [mm, mm, mrad]
 ``pose/measured/{x,y,psi}``          Scalars, the pose the controller saw (with noise)
@@ -422,6 +422,7 @@ def run_document(log: RunLog, settings: Mapping[str, str] | None, metrics: RunMe
         "Ts [s]": log.Ts, "steps": log.steps, "wall time [s]": f"{log.wall_s:.3f}",
         "marks": ", ".join(f"{t:g} s {label}" for t, label in log.marks) or "-",
         "noise windows": ", ".join(f"{a:g}-{b:g} s" for a, b in log.noise_windows) or "-",
+        **{f"simulated robot: {key}": value for key, value in log.robot.items()},
         "robot view": f"error vector drawn x{magnified:g}",
         "decimation": (f"none ({log.steps} <= {MAX_ROWS} steps)" if decimation(log.steps) == 1 else
                        f"series: min and max of every {decimation(log.steps)} steps; robot: every "

@@ -8,6 +8,7 @@ metric, and a structured ``status``; it is strict JSON (:mod:`scenarios.output.s
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 
 from scenarios.definition.settings import Scenario, scenario_from_dict
@@ -21,6 +22,8 @@ UNITS = {
     "transition_rms_position_error": "m", "rms_torque": "N m", "max_torque": "N m",
     "rms_torque_rate": "N m/s", "burst_rms_torque_rate": "N m/s", "quiet_rms_torque_rate": "N m/s",
     "max_loop_violation": "m", "wall_s": "s", "steps": "1", "status.t": "s",
+    "max_abs_torque": "N m", "saturated_fraction": "1", "saturation_bursts": "1",
+    "longest_saturation_s": "s",
 }
 NULL_REASONS = {  # why a metric has no value (an RMS over no steps)
     "transition_rms_position_error": f"no step within {TRANSITION_HALF_WIDTH_S:g} s of a segment change",
@@ -47,8 +50,14 @@ def run_status(log: RunLog) -> dict:
 
 
 def scenario_json(scenario: Scenario) -> dict:
-    """Every field of ``scenario`` after defaults: what a run needs to be made again."""
-    return dataclasses.asdict(scenario)
+    """Every field of ``scenario`` after defaults: what a run needs to be made again. A field
+    that is infinite or None (``torque_limit``: no limit, ``encoder_resolution``: exact) is
+    left out, as a scenario file leaves it out: neither JSON nor TOML has them, and the
+    default it falls back to is that value."""
+    def finite_only(table: dict) -> dict:
+        return {key: finite_only(value) if isinstance(value, dict) else value for key, value in table.items()
+                if value is not None and not (isinstance(value, float) and math.isinf(value))}
+    return finite_only(dataclasses.asdict(scenario))
 
 
 def scenario_from_json(document: dict) -> Scenario:
@@ -59,7 +68,8 @@ def scenario_from_json(document: dict) -> Scenario:
 def outcome_json(outcome: RunOutcome) -> dict:
     """One controller's entry of the JSON output."""
     m = outcome.metrics.as_dict()
-    return {**m, "status": run_status(outcome.log), "recording": outcome.recording}
+    return {**m, "status": run_status(outcome.log), "recording": outcome.recording,
+            "simulated_robot": outcome.log.robot}
 
 
 def run_json(scenario: Scenario, seed: int, outcome: RunOutcome) -> dict:
@@ -81,17 +91,29 @@ HEADER = ("controller", "rms x", "rms y", "rms psi", "max |e_xy|", "at changes",
 TABLE_UNITS = ("", "[mm]", "[mm]", "[mrad]", "[mm]", "[mm]", "[N m]", "[N m/s]", "[s]", "")
 
 
-def _row(name: str, outcome: RunOutcome) -> tuple[str, ...]:
+SATURATION_HEADER = ("max |u|", "saturated", "longest")
+SATURATION_UNITS = ("[N m]", "[%]", "[s]")
+
+
+def _row(name: str, outcome: RunOutcome, saturating: bool) -> tuple[str, ...]:
     m = outcome.metrics
     max_xy = max(m.max_error["x"], m.max_error["y"])
+    drives = (f"{m.max_abs_torque:.4f}", f"{m.saturated_fraction * 100:.1f}",
+              f"{m.longest_saturation_s:.2f}") if saturating else ()
     return (name, *(f"{m.rms_error[a] * 1e3:.4f}" for a in AXES), f"{max_xy * 1e3:.4f}",
             f"{m.transition_rms_position_error * 1e3:.4f}", f"{m.rms_torque:.4f}",
-            f"{m.rms_torque_rate:.3f}", f"{m.wall_s:.2f}", m.status)
+            f"{m.rms_torque_rate:.3f}", *drives, f"{m.wall_s:.2f}", m.status)
 
 
 def table(outcomes: dict[str, RunOutcome]) -> str:
-    rows = [HEADER, TABLE_UNITS] + [_row(name, o) for name, o in outcomes.items()]
-    widths = [max(len(row[i]) for row in rows) for i in range(len(HEADER) - 1)]
+    """One row per run; with a torque limit also the largest applied torque, the share of steps
+    saturated and the longest saturated stretch."""
+    saturating = any(o.log.robot.get("torque_limit") is not None for o in outcomes.values())
+    extra = SATURATION_HEADER if saturating else ()
+    header = (*HEADER[:-2], *extra, *HEADER[-2:])
+    units = (*TABLE_UNITS[:-2], *(SATURATION_UNITS if saturating else ()), *TABLE_UNITS[-2:])
+    rows = [header, units] + [_row(name, o, saturating) for name, o in outcomes.items()]
+    widths = [max(len(row[i]) for row in rows) for i in range(len(header) - 1)]
     lines = []
     for row in rows:
         cells = [row[0].ljust(widths[0])] + [c.rjust(w) for c, w in zip(row[1:-1], widths[1:])]

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 
-from robot import SlideParameters
 from scenarios.definition.settings import MPCEntry, Scenario, StaticEntry, TunedMPCEntry
 
 
@@ -25,7 +24,8 @@ def controller_settings(scenario: Scenario, controller: str) -> str:
     entry = scenario.controllers.entry(controller)
     if isinstance(entry, MPCEntry):
         text = (f"Np {entry.horizon}, Qy {_weight(entry.Qy)}, Qu {_weight(entry.Qu)}, "
-                f"preview {'on' if entry.preview else 'off'}")
+                f"preview {'on' if entry.preview else 'off'}, model {entry.model}"
+                + (", constrained" if entry.constrained else ""))
         if isinstance(entry, TunedMPCEntry):
             nominal = f"{entry.nominal_error_std:g}" if entry.nominal_error_std else "from the noise"
             text += (f", tuned: forgetting {entry.forgetting:g}, q_y in [{entry.q_y_min:g}, "
@@ -35,12 +35,21 @@ def controller_settings(scenario: Scenario, controller: str) -> str:
     return f"Qy {entry.Qy:g}, Qu {entry.Qu:g}, a {entry.a:g}"
 
 
-def robot_differences(robot: SlideParameters) -> str:
-    """The parameters that differ from the default robot, or 'nominal'."""
-    nominal = SlideParameters()
-    changed = [f"{f.name} {getattr(robot, f.name)!r} (nominal {getattr(nominal, f.name)!r})"
-               for f in dataclasses.fields(robot) if getattr(robot, f.name) != getattr(nominal, f.name)]
+def differences(settings: object) -> str:
+    """The fields of a settings dataclass that differ from its defaults, or 'nominal'."""
+    nominal = type(settings)()
+    changed = [f"{f.name} {getattr(settings, f.name)!r} (nominal {getattr(nominal, f.name)!r})"
+               for f in dataclasses.fields(settings) if getattr(settings, f.name) != getattr(nominal, f.name)]
     return ", ".join(changed) or "nominal"
+
+
+def robot_differences(scenario: Scenario) -> str:
+    """The ``[robot]`` the controllers and MuJoCo share, then the ``[plant]`` differences only
+    the simulated robot has; 'nominal' for the default robot."""
+    shared, plant = differences(scenario.robot), differences(scenario.plant)
+    if plant == "nominal":
+        return shared
+    return f"{shared}; simulated robot only: {plant}"
 
 
 def noise_settings(scenario: Scenario) -> str:
@@ -59,7 +68,7 @@ def run_settings(scenario: Scenario, controller: str, seed: int) -> dict[str, st
         label: controller_settings(scenario, controller),
         "timing": f"Ts {timing.Ts:g} s, physics step {timing.physics_step:g} s, {timing.integrator}",
         "noise": noise_settings(scenario),
-        "robot": robot_differences(scenario.robot),
+        "robot": robot_differences(scenario),
         "repeat": str(scenario.repeat),
     }
 
@@ -72,5 +81,5 @@ def title_settings(scenario: Scenario, controllers: tuple[str, ...], seed: int) 
         groups.setdefault(controller_settings(scenario, name), []).append(name)
     t = scenario.timing
     return (f"{scenario.name}, seed {seed}: Ts {t.Ts:g} s ({t.integrator}), {noise_settings(scenario)}, "
-            f"robot {robot_differences(scenario.robot)}\n"
+            f"robot {robot_differences(scenario)}\n"
             + "; ".join(f"{', '.join(names)}: {text}" for text, names in groups.items()))

@@ -16,7 +16,7 @@ import pytest
 from scenarios.cli import progress as progress_module
 from scenarios.cli.main import main
 from scenarios.definition.reference import scenario_reference
-from scenarios.definition.settings import load_scenario
+from scenarios.definition.settings import load_scenario, shipped_scenarios
 from scenarios.output.report import UNITS, run_status, scenario_from_json
 from scenarios.simulation.loop import PROGRESS_PERIOD
 from scenarios.simulation.runlog import RunLog
@@ -246,3 +246,11 @@ def test_a_run_shows_its_percentage_on_a_terminal_stderr(tmp_path, capsys, monke
     steps = scenario_reference(load_scenario(str(toml))).t.size
     expected = "".join(f"\rh2: {100 * k / steps:5.1f} %" for k in range(0, steps, PROGRESS_PERIOD))
     assert shown.startswith(expected + "\r\033[K") and steps == 241  # a line every 100 steps
+
+
+@pytest.mark.parametrize("name", shipped_scenarios())
+def test_every_shipped_scenario_survives_the_json_round_trip(name):
+    from scenarios.output.report import scenario_json
+    scenario = load_scenario(name)
+    text = json.dumps(scenario_json(scenario), allow_nan=False)  # no inf (no torque limit), no NaN
+    assert scenario_from_json(strict(text)) == scenario
