@@ -490,7 +490,8 @@ def _send_robot(rec: rr.RecordingStream, log: RunLog, link_points: np.ndarray | 
     previous = log.y[np.concatenate([rows[:1], rows[:-1]]), :2]  # the frame drawn before
     segments = np.stack([previous, actual], axis=1)
     rec.send_columns(ZOOM_TRAVELLED, indexes=index, columns=rr.LineStrips2D.columns(strips=segments))
-    rec.log(ZOOM_TRAVELLED, rr.LineStrips2D.from_fields(colors=[ACTUAL_COLOR], radii=rr.components.Radius.ui_points(2.0)), static=True)
+    rec.log(ZOOM_TRAVELLED, rr.LineStrips2D.from_fields(colors=[ACTUAL_COLOR], radii=rr.components.Radius.ui_points(1.2),
+                                                        draw_order=1.0), static=True)
     if link_points is None:
         return
     links = link_points[rows]
@@ -543,8 +544,8 @@ def write_recording(
                                          labels=["reference now"]), static=True)
         if reference_path is not None:
             rec.log(REFERENCE_PATH, rr.LineStrips2D([reference_path], colors=[REFERENCE_COLOR], radii=_THIN), static=True)
-            rec.log(ZOOM_REFERENCE, rr.LineStrips2D([reference_path], colors=[REFERENCE_COLOR],
-                                                    radii=rr.components.Radius.ui_points(1.0)), static=True)
+            rec.log(ZOOM_REFERENCE, rr.LineStrips2D([reference_path], colors=[REFERENCE_COLOR],  # wider, drawn under
+                                                    radii=rr.components.Radius.ui_points(3.0), draw_order=0.0), static=True)
         if log.steps:
             _send_scalars(rec, log, columns)
             _send_robot(rec, log, link_points, magnified)
