@@ -19,7 +19,9 @@ import base64
 import contextlib
 import io
 import json
+import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -96,11 +98,12 @@ class WebViewer:
         self._rerun = subprocess.Popen(
             [sys.executable, "-m", "rerun", "--serve-web", "--web-viewer-port", str(web), "--port", str(grpc),
              *map(str, recordings)],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            start_new_session=True)  # `python -m rerun` runs the viewer binary as a child: end the group
         self._browser = subprocess.Popen(
             [browser, *CHROMIUM_FLAGS, f"--user-data-dir={self._profile.name}", f"--remote-debugging-port={debug}",
              f"--window-size={size[0]},{size[1]}", "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         self._ws = None
         self._stack = contextlib.ExitStack()
         self._id = 0
@@ -155,16 +158,18 @@ class WebViewer:
 
     def close(self) -> None:
         self._stack.close()
-        for process in (self._browser, self._rerun):
-            process.terminate()
+        for process in (self._browser, self._rerun):  # each leads its own process group
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(process.pid, signal.SIGTERM)
             try:
                 process.wait(timeout=10)
             except subprocess.TimeoutExpired:
-                process.kill()
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(process.pid, signal.SIGKILL)
                 process.wait()
         self._profile.cleanup()
 
-    def __enter__(self) -> "WebViewer":  # noqa: PYI034
+    def __enter__(self) -> WebViewer:  # noqa: PYI034
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -183,10 +188,11 @@ def main() -> None:
     parser.add_argument("--png", type=Path, default=None, help="save the screenshot there")
     parser.add_argument("--size", default="1600x1000", help="window WIDTHxHEIGHT")
     parser.add_argument("--settle", type=float, default=0.0, help="seconds to wait before the screenshot")
+    parser.add_argument("--timeout", type=float, default=300.0, help="seconds to wait for the data")
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
     with WebViewer(args.recordings, size) as viewer:
-        seconds, _ = viewer.wait_until(data_drawn)
+        seconds, _ = viewer.wait_until(data_drawn, timeout=args.timeout)
         print(f"{', '.join(map(str, args.recordings))}: drawn {seconds:.1f} s after opening the page")
         if args.png is not None:
             time.sleep(args.settle)
