@@ -115,11 +115,14 @@ def test_a_diverged_run_has_a_structured_status(tmp_path, capsys):
 
 def test_status_codes_of_interrupted_and_completed_logs():
     empty = np.zeros((0, 3))
-    log = RunLog("s", "h2", 0, 0.01, np.arange(5) * 0.01, np.zeros((5, 3)), np.zeros((5, 3)), np.zeros((5, 3)),
-                 np.zeros((5, 6)), np.zeros((5, 4)), np.zeros(5), np.zeros(5), status="interrupted")
+    five = np.zeros((5, 3))
+    log = RunLog(scenario="s", controller="h2", seed=0, Ts=0.01, t=np.arange(5) * 0.01, reference=five, y=five,
+                 yd=five, measured=np.zeros((5, 6)), u=np.zeros((5, 4)), applied=np.zeros((5, 4)),
+                 noise_std=np.zeros(5), loop_violation=np.zeros(5), status="interrupted")
     assert run_status(log) == {"code": "interrupted", "t": pytest.approx(0.05), "reason": "interrupted by the user (Ctrl-C)"}
     done = dataclasses.replace(log, status="completed", t=np.zeros(0), reference=empty, y=empty, yd=empty,
-                               measured=np.zeros((0, 6)), u=np.zeros((0, 4)), noise_std=np.zeros(0),
+                               measured=np.zeros((0, 6)), u=np.zeros((0, 4)), applied=np.zeros((0, 4)),
+                               noise_std=np.zeros(0),
                                loop_violation=np.zeros(0))
     assert run_status(done) == {"code": "completed", "t": 0.0, "reason": None}
 
