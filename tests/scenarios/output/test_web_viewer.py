@@ -6,7 +6,8 @@ accessibility tree; the screenshot is checked instead: the blueprint's layout (r
 zoom on the left, the seven Fig. 3 panels stacked on the right) must show each panel's own
 Okabe-Ito colours in its own place. Skips, saying why, where Chromium is not installed
 (``.ci/run`` installs it from the Debian packages ``chromium`` and ``chromium-driver``).
-The page takes 1-2 minutes to draw on 2 busy cores (WebAssembly and a software rasterizer).
+The page takes about 16 s to draw on 2 cores (WebAssembly and a software rasterizer), up to
+two minutes when the machine is overloaded.
 """
 
 from __future__ import annotations
