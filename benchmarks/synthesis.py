@@ -22,12 +22,12 @@ sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.curdir) != _here]
 
 from synthesis import statefbk                                        # noqa: E402
 from synthesis.plant import paper_plant                               # noqa: E402
+from synthesis.registry import METHODS                                # noqa: E402
 from synthesis.statefbk import closed_loop, design                    # noqa: E402
 from synthesis.sysnorm import (StateSpace, anisotropic_norm, h2_norm,  # noqa: E402
                                hinf_norm)
 
 WEIGHTS = {"identical": (5e-2, 1e-4), "best": (0.7, 5e-5)}
-METHODS = ("h2", "hinf", "anisotropic")
 LEVEL = 0.25
 
 

@@ -1,4 +1,6 @@
-"""State-feedback H2, H-infinity and anisotropic designs as convex problems (cvxpy + Clarabel).
+"""State-feedback designs as convex problems (cvxpy + Clarabel): each method registered in
+:mod:`synthesis.registry` (H2, H-infinity, anisotropic) states its problem in its own module
+of :mod:`synthesis.methods`; this module scales, solves, maps back and verifies.
 
 Every design works on the *regulation* plant x+ = A x + B_xw w + B u, z = C_zx x + D_zu u
 (ERRATA 6: the tracking formulation of eq. 8 has no strictly feasible point and K_r does not
@@ -22,13 +24,12 @@ import numpy as np
 import scipy.linalg as sla
 
 from synthesis.plant import GeneralisedPlant
+from synthesis.registry import method_module
 from synthesis.sysnorm import StateSpace, anisotropic_norm, h2_norm, hinf_norm
 
 __all__ = ["SynthesisError", "SynthesisResult", "h2_design", "hinf_design",
            "anisotropic_design", "closed_loop", "design"]
 
-# Relative agreement required between gamma and the closed loop's independently computed norm.
-TOLERANCE = {"h2": 1e-4, "hinf": 1e-4, "anisotropic": 1e-5}
 # Clarabel settings: its defaults first; if the status is inaccurate or the gain fails the
 # check, tighter gaps with more regularisation, then tighter still.
 _PASSES = (
@@ -136,70 +137,17 @@ class _Problem:
     gamma2: cp.Expression
 
 
-def _sym(M: cp.Expression) -> cp.Expression:
-    return 0.5 * (M + M.T)
-
-
-def _bounded_real_lmi(d: dict[str, cp.Parameter], Pi: cp.Variable, Lam: cp.Variable,
-                      eta: cp.Variable | cp.Expression) -> cp.Constraint:
-    """eq. (32) (ERRATA 3 dimensions): the bounded real LMI (27) after Schur complements and
-    the congruence blockdiag(Pi, I, I, I), with Lambda = K Pi; (27) <=> ||T_zw||_inf^2 < eta."""
-    n, mw, mz = d["Bw"].shape[0], d["Bw"].shape[1], d["Cz"].shape[0]
-    APi = d["A"] @ Pi + d["B"] @ Lam
-    CPi = d["Cz"] @ Pi + d["Dz"] @ Lam
-    Z = np.zeros
-    M = cp.bmat([
-        [-Pi, Z((n, mw)), APi.T, CPi.T],
-        [Z((mw, n)), -eta * np.eye(mw), d["Bw"].T, Z((mw, mz))],
-        [APi, d["Bw"], -Pi, Z((n, mz))],
-        [CPi, Z((mz, mw)), Z((mz, n)), -np.eye(mz)],
-    ])
-    return _sym(M) << 0
-
-
 @lru_cache(maxsize=32)
 def _build(method: str, n: int, mu: int, mw: int, mz: int) -> _Problem:
-    """Build the convex problem of one method for the given sizes (cached)."""
+    """Build the convex problem of one registered method for the given sizes (cached)."""
+    spec = method_module(method)
     d = {"A": cp.Parameter((n, n), name="A"), "B": cp.Parameter((n, mu), name="B"),
          "Bw": cp.Parameter((n, mw), name="Bw"), "Cz": cp.Parameter((mz, n), name="Cz"),
          "Dz": cp.Parameter((mz, mu), name="Dz")}
-    if method == "h2":
-        d["BwBw"] = cp.Parameter((n, n), PSD=True, name="BwBw'")  # DPP: no parameter products
+    d.update(spec.parameters(n, mu, mw, mz))
     Pi = cp.Variable((n, n), symmetric=True, name="Pi")
     Lam = cp.Variable((mu, n), name="Lambda")
-    if method == "h2":
-        # ||T_zw||_2^2 <= tr W with Pi >= A_cl Pi A_cl' + Bw Bw' and W >= C_cl Pi C_cl'
-        W = cp.Variable((mz, mz), symmetric=True, name="W")
-        APi = d["A"] @ Pi + d["B"] @ Lam
-        CPi = d["Cz"] @ Pi + d["Dz"] @ Lam
-        constraints = [_sym(cp.bmat([[Pi - d["BwBw"], APi], [APi.T, Pi]])) >> 0,
-                       _sym(cp.bmat([[W, CPi], [CPi.T, Pi]])) >> 0]
-        gamma2 = cp.trace(W)
-    elif method == "hinf":
-        eta = cp.Variable(name="eta")
-        constraints = [_bounded_real_lmi(d, Pi, Lam, eta)]
-        gamma2 = eta
-    elif method == "anisotropic":
-        d["shrink"] = cp.Parameter(nonneg=True, name="exp(-2a/m_w)")
-        eta = cp.Variable(name="eta")
-        Psi = cp.Variable((mw, mw), symmetric=True, name="Psi")
-        Zl = cp.Variable((mw, mw), name="Z")
-        t = cp.Variable(nonneg=True, name="t")
-        constraints = [
-            _bounded_real_lmi(d, Pi, Lam, eta),                                  # eq. (32)
-            # eq. (31) (D = 0, ERRATA 4): Psi <= eta I - Bw' Pi^{-1} Bw, i.e. (29)
-            _sym(cp.bmat([[eta * np.eye(mw) - Psi, d["Bw"].T], [d["Bw"], Pi]])) >> 0,
-            Psi >> 0,                                                            # eq. (33)
-            # (det Psi)^{1/m} >= t (THEORY.md conic form), Z lower triangular
-            _sym(cp.bmat([[Psi, Zl], [Zl.T, cp.diag(cp.diag(Zl))]])) >> 0,
-            t <= cp.geo_mean(cp.diag(Zl)),  # exact SOC tower for rational weights 1/m
-        ]
-        if mw > 1:
-            constraints.append(cp.upper_tri(Zl) == 0)
-        # eq. (28): eta - e^{-2a/m} (det Psi)^{1/m} <= gamma^2, minimised (eq. 35)
-        gamma2 = eta - d["shrink"] * t
-    else:
-        raise ValueError(f"method: must be one of h2, hinf, anisotropic, got {method!r}")
+    constraints, gamma2 = spec.problem(d, Pi, Lam)
     problem = cp.Problem(cp.Minimize(gamma2), constraints)
     return _Problem(problem, d, Pi, Lam, gamma2)
 
@@ -227,15 +175,14 @@ def _check_a(a: float) -> float:
 def design(plant: GeneralisedPlant, method: str, a: float = 0.25) -> SynthesisResult:
     """Solve one method's problem, map the gain back, verify it (see module docstring)."""
     a = _check_a(a)
+    spec = method_module(method)
     start = time.perf_counter()
     scaled = _scale(plant)
     built = _build(method, plant.n_x, plant.m_u, plant.m_w, plant.m_z)
     for name in ("A", "B", "Bw", "Cz", "Dz"):
         built.data[name].value = getattr(scaled, name)
-    if method == "h2":
-        built.data["BwBw"].value = scaled.Bw @ scaled.Bw.T
-    if method == "anisotropic":
-        built.data["shrink"].value = math.exp(-2.0 * a / plant.m_w)
+    for name, value in spec.values(scaled, a, plant.m_w).items():
+        built.data[name].value = value
     iterations, solve_s, reasons = 0, 0.0, []   # why each pass's gain was refused
     for options in _PASSES:
         try:
@@ -269,14 +216,14 @@ def design(plant: GeneralisedPlant, method: str, a: float = 0.25) -> SynthesisRe
         except ValueError as error:
             reasons.append(f"closed loop of the returned gain is not usable ({error})")
             continue
-        error_rel = abs(norms[method] - gamma) / norms[method]
-        if error_rel <= TOLERANCE[method]:
+        error_rel = abs(norms[spec.NORM] - gamma) / norms[spec.NORM]
+        if error_rel <= spec.TOLERANCE:
             Kr = plant.tracking_gain(Kx)                               # ERRATA 6
             return SynthesisResult(method=method, a=a, Kx=Kx, Kr=Kr, gamma=gamma,
                                    status=status, iterations=iterations, solve_s=solve_s,
                                    wall_s=time.perf_counter() - start, norms=norms)
-        reasons.append(f"gamma {gamma:.10g} disagrees with the closed loop's {method} norm "
-                       f"{norms[method]:.10g} (relative {error_rel:.2e} > {TOLERANCE[method]:.0e})")
+        reasons.append(f"gamma {gamma:.10g} disagrees with the closed loop's {spec.NORM} norm "
+                       f"{norms[spec.NORM]:.10g} (relative {error_rel:.2e} > {spec.TOLERANCE:.0e})")
     hint = (" (large a approaches hinf_design, a -> 0 approaches h2_design)"
             if method == "anisotropic" else "")
     message = "; ".join(dict.fromkeys(reasons))   # every distinct reason, pass by pass

@@ -1,7 +1,8 @@
 """Imports flow one way (docs/ARCHITECTURE.md): every import statement of every module,
 lazy ones inside functions included, is read with ``ast`` and checked against the layers.
 
-Top-level packages: ``synthesis`` (matrices only) and ``robot`` know none of the others;
+Top-level packages: ``moving_slide`` (errors and range checks every package shares) imports
+none of the others; ``synthesis`` (matrices only) and ``robot`` know none of the others;
 ``controllers`` may use both but no scenario; ``scenarios`` uses everything. Inside
 ``scenarios`` the layers, bottom to top, are definition -> simulation -> evaluation -> output
 -> running -> cli: a module imports only from its own layer or those below.
@@ -15,8 +16,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("robot", "synthesis", "controllers", "scenarios")
+PACKAGES = ("moving_slide", "robot", "synthesis", "controllers", "scenarios")
 FORBIDDEN = {                      # top-level package -> project packages it must not import
+    "moving_slide": {"robot", "synthesis", "controllers", "scenarios"},
     "synthesis": {"robot", "controllers", "scenarios"},
     "robot": {"controllers", "scenarios", "synthesis"},
     "controllers": {"scenarios"},
@@ -102,6 +104,7 @@ def test_the_check_finds_what_it_must():
     """The checker itself: each kind of violation is caught, allowed imports pass."""
     assert violations("from robot import MovingSlide", "synthesis.plant")
     assert violations("import controllers.mpc", "robot.slide")
+    assert violations("from robot.kinematics import Kinematics", "moving_slide.checks")
     assert violations("def f():\n    from scenarios.definition import settings\n", "controllers.mpc")
     assert violations("from scenarios.running.experiment import run_one",
                       "scenarios.output.report")

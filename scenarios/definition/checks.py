@@ -1,20 +1,10 @@
-"""Range checks shared by the scenario settings: each raises ValueError naming the field,
-the value and the allowed range."""
+"""Range checks of the scenario settings beyond the shared ones of :mod:`moving_slide.checks`:
+each raises ValueError naming the field, the value and the allowed range."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-
-
-def check_finite_at_least(name: str, value: float, low: float) -> None:
-    if not math.isfinite(value) or value < low:
-        raise ValueError(f"{name}: must be a finite number >= {low:g}, got {value!r}")
-
-
-def check_positive(name: str, value: float) -> None:
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
 
 
 def check_windows(name: str, windows: Sequence[tuple[float, float]]) -> None:

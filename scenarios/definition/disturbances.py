@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scenarios.definition.checks import check_finite_at_least, check_windows
+from moving_slide.checks import check_finite_at_least
+from scenarios.definition.checks import check_windows
 
 
 @dataclass(frozen=True)

@@ -10,20 +10,19 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, make_dataclass
 from pathlib import Path
 
-from controllers import MPCSettings, TunedMPCSettings
-from controllers.mpc import Weight
+from controllers.registry import CONTROLLERS as REGISTERED
 from robot import SlideParameters
 from robot.plant import INTEGRATORS
-from scenarios.definition.checks import check_finite_at_least, check_positive
+from moving_slide.checks import check_finite_at_least, check_positive
 from scenarios.definition.disturbances import NoiseSettings
 from scenarios.definition.tables import did_you_mean, from_table
 from scenarios.definition.trajectory import STrajectory
 
 DATA = Path(__file__).parent / "data"
-CONTROLLERS = ("mpc", "mpc-tuned", "h2", "hinf", "anisotropic")
+CONTROLLERS = tuple(REGISTERED)  # the registered controllers' names, in order
 MAX_STEPS = 2_000_000  # control steps of one run: ~2 KB each while recording, ~4 GB in all
 
 
@@ -60,68 +59,23 @@ class TimingSettings:
         return int(round(self.Ts / self.physics_step))
 
 
-@dataclass(frozen=True)
-class MPCEntry:
-    """Predictive controller (eqs. 9-20); Qy, Qu are square-root weights (scalar q -> q I).
-    Defaults are MPCSettings' (the paper's identical settings)."""
+def _controller_settings() -> type:
+    """``ControllerSettings``: one field per registered controller (``mpc-tuned`` as
+    ``mpc_tuned``), typed by its settings section, defaulting to that section's defaults."""
+    fields = [(name.replace("-", "_"), entry.settings, field(default=entry.settings()))
+              for name, entry in REGISTERED.items()]
 
-    horizon: int = MPCSettings.horizon
-    Qy: Weight = MPCSettings.Qy
-    Qu: Weight = MPCSettings.Qu
-    preview: bool = MPCSettings.preview  # ERRATA 10: False is the paper's r_{k+j} = r_{k+1}
-
-    def __post_init__(self) -> None:
-        self.settings(0.01)  # MPCSettings does the range checks
-
-    def settings(self, Ts: float) -> MPCSettings:
-        return MPCSettings(Ts=Ts, horizon=self.horizon, Qy=self.Qy, Qu=self.Qu, preview=self.preview)
-
-
-@dataclass(frozen=True)
-class TunedMPCEntry(MPCEntry):
-    """MPC with Q_y tuned online (eqs. 21-22, ERRATA 11); Qy is the nominal weight.
-    Defaults are TunedMPCSettings'."""
-
-    Qy: float = MPCSettings.Qy
-    nominal_error_std: float = 0.0  # prediction-error std giving Qy; 0: from noise.measurement_std
-    forgetting: float = TunedMPCSettings.forgetting  # forgetting of the error covariance, (0, 1)
-    q_y_min: float = TunedMPCSettings.q_y_min        # element bounds of Q_y (eq. 21)
-    q_y_max: float = TunedMPCSettings.q_y_max
-
-    def __post_init__(self) -> None:
-        check_finite_at_least("nominal_error_std", self.nominal_error_std, 0.0)
-        self.tuned_settings(0.01, 1.0)  # TunedMPCSettings does the range checks
-
-    def tuned_settings(self, Ts: float, nominal_error_std: float) -> TunedMPCSettings:
-        return TunedMPCSettings(mpc=self.settings(Ts), nominal_error_std=nominal_error_std,
-                                forgetting=self.forgetting, q_y_min=self.q_y_min,
-                                q_y_max=self.q_y_max)
-
-
-@dataclass(frozen=True)
-class StaticEntry:
-    """Static state feedback synthesised offline (eqs. 23-35) on the averaged model."""
-
-    Qy: float = MPCSettings.Qy  # the paper's identical weights
-    Qu: float = MPCSettings.Qu
-    a: float = 0.25  # mean anisotropy level (the anisotropic design; reported for all)
-
-    def __post_init__(self) -> None:
-        check_positive("Qy", self.Qy)
-        check_positive("Qu", self.Qu)
-        check_finite_at_least("a", self.a, 0.0)
-
-
-@dataclass(frozen=True)
-class ControllerSettings:
-    mpc: MPCEntry = MPCEntry()
-    mpc_tuned: TunedMPCEntry = TunedMPCEntry()
-    h2: StaticEntry = StaticEntry()
-    hinf: StaticEntry = StaticEntry()
-    anisotropic: StaticEntry = StaticEntry()
-
-    def entry(self, name: str) -> MPCEntry | StaticEntry:
+    def entry(self, name: str):
+        """The settings section of controller ``name``."""
         return getattr(self, name.replace("-", "_"))
+
+    return make_dataclass("ControllerSettings", fields, frozen=True,
+                          namespace={"entry": entry, "__module__": __name__,
+                                     "__doc__": "The [controllers.NAME] sections, one per "
+                                                "registered controller (controllers.registry)."})
+
+
+ControllerSettings = _controller_settings()
 
 
 @dataclass(frozen=True)

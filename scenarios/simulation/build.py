@@ -1,13 +1,16 @@
-"""The five controllers of a scenario, by name: mpc, mpc-tuned (both re-linearising the
-Pinocchio model every step) and the static h2, hinf, anisotropic gains."""
+"""The controllers of a scenario, by name, as registered in :mod:`controllers.registry`:
+mpc, mpc-tuned (both re-linearising the Pinocchio model every step) and one static gain per
+synthesis method (h2, hinf, anisotropic)."""
 
 from __future__ import annotations
 
-from controllers import MPC, Controller, StaticFeedback, TunedMPC, measurement_noise_error_std
+from controllers import Controller
+from controllers.registry import CONTROLLERS
+from controllers.sections import StaticEntry
 from robot import MovingSlide
-from scenarios.definition.settings import CONTROLLERS, Scenario
-from scenarios.simulation.gains import averaged_plant_matrices, scenario_gains
+from scenarios.definition.settings import Scenario
 from scenarios.definition.tables import did_you_mean
+from scenarios.simulation.gains import averaged_plant_matrices, scenario_gains
 
 
 def check_controller_name(name: str) -> str:
@@ -17,20 +20,30 @@ def check_controller_name(name: str) -> str:
     return name
 
 
-def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Controller:
-    check_controller_name(name)
-    Ts = scenario.timing.Ts
-    entries = scenario.controllers
-    if name in ("mpc", "mpc-tuned"):
+class ScenarioContext:
+    """What a controller's builder needs (``controllers.registry.BuildContext``), from a
+    scenario and its robot model."""
+
+    def __init__(self, scenario: Scenario, slide: MovingSlide) -> None:
+        self.scenario, self.slide = scenario, slide
+        self.Ts = scenario.timing.Ts
+        self.measurement_std = scenario.noise.measurement_std
+
+    def linearise(self):
+        slide, Ts = self.slide, self.Ts
+
         def linearise(y, yd):
             return slide.discrete_model(y, yd, Ts)   # eqs. 37-38 at the current state
-        if name == "mpc":
-            return MPC(entries.mpc.settings(Ts), linearise, name=name)
-        nominal = entries.mpc_tuned.nominal_error_std
-        if nominal == 0.0:
-            # ERRATA 11: the nominal measurement noise gives the identical-settings weight
-            A, _ = averaged_plant_matrices(scenario)
-            nominal = measurement_noise_error_std(scenario.noise.measurement_std, A)
-        return TunedMPC(entries.mpc_tuned.tuned_settings(Ts, nominal), linearise, name=name)
-    result = scenario_gains(scenario, name)
-    return StaticFeedback(name, result.Kx, result.Kr)
+        return linearise
+
+    def averaged_model(self):
+        return averaged_plant_matrices(self.scenario)
+
+    def static_gain(self, method: str, settings: StaticEntry):
+        return scenario_gains(self.scenario, method)
+
+
+def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Controller:
+    """Controller ``name`` with the scenario's settings for it."""
+    registration = CONTROLLERS[check_controller_name(name)]
+    return registration.build(name, scenario.controllers.entry(name), ScenarioContext(scenario, slide))

@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from robot import MovingSlide, averaged_model
-from scenarios.definition.settings import Scenario, StaticEntry
+from controllers.sections import StaticEntry
+from scenarios.definition.settings import Scenario
 from scenarios.definition.reference import scenario_reference
 from synthesis.plant import GeneralisedPlant
 from synthesis.statefbk import SynthesisResult, closed_loop, design
@@ -107,6 +108,7 @@ def cached_design(plant: GeneralisedPlant, method: str, a: float) -> SynthesisRe
 
 
 def scenario_gains(scenario: Scenario, method: str) -> SynthesisResult:
-    """The gain of ``method`` ('h2', 'hinf', 'anisotropic') with the scenario's settings."""
+    """The gain of ``method`` (a name of ``synthesis.registry.METHODS``) with the scenario's
+    settings for it."""
     entry: StaticEntry = scenario.controllers.entry(method)
     return cached_design(model_plant(scenario, entry.Qy, entry.Qu), method, entry.a)

@@ -11,9 +11,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+from controllers.registry import CONTROLLERS
+from synthesis.registry import METHODS
+
 ROOT = Path(__file__).resolve().parents[2]
-CONTROLLERS = ("mpc", "mpc-tuned", "h2", "hinf", "anisotropic")
-METHODS = ("h2", "hinf", "anisotropic")
 
 SHORT = """
 description = "benchmark smoke test: a 2.4 s S"

@@ -20,7 +20,8 @@ from bad_inputs import CASES, NEAR_SINGULAR, BadInput, run_case
 from scenarios.cli.main import main
 from controllers import MPCSettings
 from robot import SlideParameters
-from scenarios.definition.settings import Scenario, StaticEntry, TimingSettings, TunedMPCEntry, load_scenario
+from controllers.sections import StaticEntry, TunedMPCEntry
+from scenarios.definition.settings import Scenario, TimingSettings, load_scenario
 from scenarios.running.experiment import run_one
 from scenarios.definition.disturbances import NoiseSettings
 from scenarios.definition.tables import from_table

@@ -10,7 +10,8 @@ from pathlib import Path
 from scenarios.evaluation.claims import evaluate
 from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
                                        scenario_and_seed, status_exit)
-from scenarios.definition.settings import CONTROLLERS, load_scenario
+from controllers.registry import CONTROLLERS
+from scenarios.definition.settings import load_scenario
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.running.experiment import check_output_path, compare
 from scenarios.output.report import claims_text, comparison_json, table
@@ -18,9 +19,9 @@ from scenarios.output.report import claims_text, comparison_json, table
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "compare", help="run all five controllers on a scenario and check the paper's claims",
-        description="Run mpc, mpc-tuned, h2, hinf and anisotropic on the same scenario and "
-                    "noise; print metrics and the paper's claims; write one .rrd per run.")
+        "compare", help="run every controller on a scenario and check the paper's claims",
+        description=f"Run {', '.join(CONTROLLERS)} on the same scenario and noise; print "
+                    "metrics and the paper's claims; write one .rrd per run.")
     add_scenario_arguments(parser)
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
                         help=f"folder for the recordings (default: {DEFAULT_FOLDER})")
@@ -60,12 +61,12 @@ def handle(args: argparse.Namespace) -> int:
     except ValueError as error:
         raise ValueError(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
 
-    outcomes = compare(scenario, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)))
+    outcomes = compare(scenario, seed, folder, tuple(CONTROLLERS), _progress(len(CONTROLLERS)))
     statuses = [o.log.status for o in outcomes.values()]
     base = None
     if baseline is not None and "interrupted" not in statuses:
         say(f"baseline {baseline.name} for the 'best settings' claim:")
-        base = compare(baseline, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)))
+        base = compare(baseline, seed, folder, tuple(CONTROLLERS), _progress(len(CONTROLLERS)))
         statuses += [o.log.status for o in base.values()]
     claims = evaluate({n: o.metrics for n, o in outcomes.items()},
                       {n: o.log for n, o in outcomes.items()},

@@ -9,7 +9,7 @@ from pathlib import Path
 from scenarios.simulation.build import check_controller_name
 from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
                                        scenario_and_seed, status_exit)
-from scenarios.definition.settings import CONTROLLERS
+from controllers.registry import CONTROLLERS
 from scenarios.running.experiment import check_output_path, recording_path, run_one
 from scenarios.output.report import outcome_json, table
 

@@ -7,11 +7,11 @@ import argparse
 import json
 
 from synthesis.plant import GeneralisedPlant, paper_plant
+from synthesis.registry import METHODS
 from synthesis.statefbk import SynthesisResult, design
 from synthesis.sweep import sweep
 
 PLANTS = ["paper", "model"]
-METHODS = ["h2", "hinf", "anisotropic"]
 
 
 def _levels(text: str) -> list[float]:
@@ -27,7 +27,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "synth", help="design a state-feedback gain (H2, H-infinity, anisotropic)",
         description="State-feedback synthesis on the generalised plant (eqs. 1-3, 13): prints "
                     "gamma, the gains Kx, Kr = -Kx E and the closed loop's norms.")
-    parser.add_argument("--method", choices=METHODS, default="anisotropic")
+    parser.add_argument("--method", choices=list(METHODS), default="anisotropic",
+                        help="; ".join(f"{name}: {m.summary}" for name, m in METHODS.items()))
     parser.add_argument("--a", type=float, default=0.25,
                         help="mean anisotropy level (design level, or the level of the "
                              "reported anisotropic norm for h2/hinf); default 0.25")
