@@ -7,6 +7,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from robot.kinematics import all_finite
+from moving_slide.errors import BadInput, StateError
 
 NX, NU, NY = 6, 4, 3   # state x = (y, y'), 4 drive torques, pose y = (x_c, y_c, psi_c)
 
@@ -36,13 +37,15 @@ class Controller(Protocol):
 
 
 def check_step_inputs(x: np.ndarray, r: np.ndarray, horizon: int) -> tuple[np.ndarray, np.ndarray]:
-    """Validate step() arguments: x finite (6,), r finite (horizon + 1, 3)."""
+    """Validate step() arguments: x finite (6,), r finite (horizon + 1, 3); BadInput for a
+    wrong shape or reference, StateError for a non-finite state."""
     x = np.asarray(x, dtype=float)
     r = np.asarray(r, dtype=float)
     if x.shape != (NX,) or not all_finite(x):
-        raise ValueError(f"x has shape {x.shape}: must be a finite ({NX},) state (y, y')")
+        error = BadInput if x.shape != (NX,) else StateError   # a non-finite state: diverged
+        raise error(f"x has shape {x.shape}: must be a finite ({NX},) state (y, y')")
     if r.shape != (horizon + 1, NY) or not all_finite(r):
-        raise ValueError(
+        raise BadInput(
             f"r has shape {r.shape}: must be a finite ({horizon + 1}, {NY}) window "
             f"(r_k, ..., r_(k+{horizon})) for horizon {horizon}"
         )

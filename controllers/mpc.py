@@ -30,6 +30,7 @@ from scipy.linalg import lapack
 
 from controllers.base import NU, NX, NY, check_step_inputs
 from robot.kinematics import all_finite
+from moving_slide.errors import BadInput, SingularMatrixError, StateError
 
 Linearise = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 """(y, y') -> (A (6, 6), B (6, 4)), the discrete model of eqs. 37-38 at the configured Ts."""
@@ -44,11 +45,11 @@ def square_root_weight(field: str, value: object, size: int) -> Weight:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{field} = {value!r}: {allowed}") from None
+        raise BadInput(f"{field} = {value!r}: {allowed}") from None
     if arr.ndim == 0:
         q = float(arr)
         if not (math.isfinite(q) and q > 0.0):
-            raise ValueError(f"{field} = {value!r}: {allowed}")
+            raise BadInput(f"{field} = {value!r}: {allowed}")
         return q
     if (
         arr.shape != (size, size)
@@ -56,7 +57,7 @@ def square_root_weight(field: str, value: object, size: int) -> Weight:
         or not np.allclose(arr, arr.T, rtol=1e-12, atol=0.0)
         or np.linalg.eigvalsh(arr).min() <= 0.0
     ):
-        raise ValueError(f"{field} = {arr.tolist()!r}: {allowed}")
+        raise BadInput(f"{field} = {arr.tolist()!r}: {allowed}")
     return tuple(tuple(float(v) for v in row) for row in arr)
 
 
@@ -74,11 +75,11 @@ class MPCSettings:
         if isinstance(self.Ts, bool) or not isinstance(self.Ts, (int, float)) or not (
             math.isfinite(self.Ts) and self.Ts > 0.0
         ):
-            raise ValueError(f"MPCSettings.Ts = {self.Ts!r}: must be a finite number > 0 [s]")
+            raise BadInput(f"MPCSettings.Ts = {self.Ts!r}: must be a finite number > 0 [s]")
         if isinstance(self.horizon, bool) or not isinstance(self.horizon, (int, np.integer)) or self.horizon < 1:
-            raise ValueError(f"MPCSettings.horizon = {self.horizon!r}: must be an integer >= 1")
+            raise BadInput(f"MPCSettings.horizon = {self.horizon!r}: must be an integer >= 1")
         if not isinstance(self.preview, (bool, np.bool_)):
-            raise ValueError(f"MPCSettings.preview = {self.preview!r}: must be True or False")
+            raise BadInput(f"MPCSettings.preview = {self.preview!r}: must be True or False")
         object.__setattr__(self, "Ts", float(self.Ts))
         object.__setattr__(self, "horizon", int(self.horizon))
         object.__setattr__(self, "preview", bool(self.preview))
@@ -149,7 +150,7 @@ class _DualNormal:
         S.flat[::S.shape[0] + 1] += 1.0
         R, info = lapack.dpotrf(S.T, lower=0, clean=0, overwrite_a=1)   # S.T: Fortran view, no copy
         if info != 0:
-            raise np.linalg.LinAlgError(f"Cholesky factorisation of the MPC normal matrix failed (info={info})")
+            raise SingularMatrixError(f"Cholesky factorisation of the MPC normal matrix failed (info={info})")
         return R
 
     @staticmethod
@@ -157,7 +158,7 @@ class _DualNormal:
         """S^-1 rhs by the triangular solve pair R' R."""
         z, info = lapack.dpotrs(R, rhs, lower=0)
         if info != 0:
-            raise np.linalg.LinAlgError(f"triangular solve with the MPC normal matrix failed (info={info})")
+            raise SingularMatrixError(f"triangular solve with the MPC normal matrix failed (info={info})")
         return z
 
 
@@ -165,7 +166,8 @@ def _check_model(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float)
     if A.shape != (NX, NX) or B.shape != (NX, NU) or not (all_finite(A) and all_finite(B)):
-        raise ValueError(f"model (A, B) has shapes ({A.shape}, {B.shape}): must be finite ({NX}, {NX}), ({NX}, {NU})")
+        error = BadInput if A.shape != (NX, NX) or B.shape != (NX, NU) else StateError
+        raise error(f"model (A, B) has shapes ({A.shape}, {B.shape}): must be finite ({NX}, {NX}), ({NX}, {NU})")
     return A, B
 
 

@@ -5,12 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.base import NU, NX, NY, check_step_inputs
+from moving_slide.errors import BadInput
 
 
 def _gain(field: str, value: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     K = np.array(value, dtype=float)
     if K.shape != shape or not np.isfinite(K).all():
-        raise ValueError(f"StaticFeedback.{field} has shape {K.shape}: must be a finite {shape} matrix")
+        raise BadInput(f"StaticFeedback.{field} has shape {K.shape}: must be a finite {shape} matrix")
     K.flags.writeable = False
     return K
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from controllers.base import NY, check_step_inputs
 from controllers.mpc import MPC, Linearise, MPCSettings
+from moving_slide.errors import BadInput
 
 
 def measurement_noise_error_std(noise_std: float, A: np.ndarray) -> float:
@@ -45,25 +46,25 @@ class TunedMPCSettings:
 
     def __post_init__(self) -> None:
         if not isinstance(self.mpc, MPCSettings):
-            raise ValueError(f"TunedMPCSettings.mpc = {self.mpc!r}: must be an MPCSettings")
+            raise BadInput(f"TunedMPCSettings.mpc = {self.mpc!r}: must be an MPCSettings")
         if not isinstance(self.mpc.Qy, float):
-            raise ValueError(f"TunedMPCSettings.mpc.Qy = {self.mpc.Qy!r}: must be a scalar q_y_nominal > 0")
+            raise BadInput(f"TunedMPCSettings.mpc.Qy = {self.mpc.Qy!r}: must be a scalar q_y_nominal > 0")
         for name in ("nominal_error_std", "forgetting", "q_y_min", "q_y_max"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"TunedMPCSettings.{name} = {value!r}: must be a finite number")
+                raise BadInput(f"TunedMPCSettings.{name} = {value!r}: must be a finite number")
             object.__setattr__(self, name, float(value))
         if self.nominal_error_std <= 0.0:
-            raise ValueError(f"TunedMPCSettings.nominal_error_std = {self.nominal_error_std!r}: must be > 0")
+            raise BadInput(f"TunedMPCSettings.nominal_error_std = {self.nominal_error_std!r}: must be > 0")
         if not 0.0 < self.forgetting < 1.0:
-            raise ValueError(f"TunedMPCSettings.forgetting = {self.forgetting!r}: must lie in (0, 1)")
+            raise BadInput(f"TunedMPCSettings.forgetting = {self.forgetting!r}: must lie in (0, 1)")
         if not 0.0 < self.q_y_min < self.q_y_max:
-            raise ValueError(
+            raise BadInput(
                 f"TunedMPCSettings.q_y_min, q_y_max = {self.q_y_min!r}, {self.q_y_max!r}: "
                 "must satisfy 0 < q_y_min < q_y_max"
             )
         if not self.q_y_min <= self.q_y_nominal <= self.q_y_max:
-            raise ValueError(
+            raise BadInput(
                 f"TunedMPCSettings.mpc.Qy = {self.q_y_nominal!r}: must lie in "
                 f"[q_y_min, q_y_max] = [{self.q_y_min}, {self.q_y_max}]"
             )

@@ -15,6 +15,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from robot.parameters import N_CHAINS, SlideParameters
+from moving_slide.errors import BadInput, SingularMatrixError, StateError
 
 NQ = 3 + 2 * N_CHAINS
 CRANKS = np.arange(3, NQ, 2)      # indices of the actuated crank angles in q
@@ -56,7 +57,7 @@ class Kinematics:
         self._k = ((self.l1**2 + self.l2**2), 2 * self.l1 * self.l2)
 
     def solve(self, x: float, y: float, psi: float) -> tuple[Chain, ...]:
-        """Analytic 2-link inverse kinematics of every chain; ValueError if out of reach."""
+        """Analytic 2-link inverse kinematics of every chain; StateError if out of reach."""
         l1, l2 = self.l1, self.l2
         c, s = math.cos(psi), math.sin(psi)
         chains = []
@@ -65,7 +66,7 @@ class Kinematics:
             dx, dy = x + ax - bx, y + ay - by
             cos2 = (dx * dx + dy * dy - self._k[0]) / self._k[1]
             if not abs(cos2) < 1.0:
-                raise ValueError(f"pose y = {_fmt((x, y, psi))} is out of reach: a chain would need "
+                raise StateError(f"pose y = {_fmt((x, y, psi))} is out of reach: a chain would need "
                                  f"|cos(theta2)| = {abs(cos2):.4f}, allowed < 1")
             sin2 = -math.sqrt(1.0 - cos2 * cos2)
             theta1 = math.atan2(dy, dx) - math.atan2(l2 * sin2, l1 + l2 * cos2)
@@ -82,16 +83,16 @@ class Kinematics:
         w = np.array([(ch.u2[0], ch.u2[1], (ch.arm[0] * ch.u2[1] - ch.arm[1] * ch.u2[0]) / r) for ch in chains])
         _, singular_values, _, info = lapack.dgesdd(w, compute_uv=0)   # numpy's svd costs 6 us, this 2.5
         if info != 0:
-            raise np.linalg.LinAlgError(f"SVD of the distal-link wrench matrix did not converge (info={info})")
+            raise SingularMatrixError(f"SVD of the distal-link wrench matrix did not converge (info={info})")
         sigma = singular_values[-1]
         return min(min(abs(ch.sin2) for ch in chains), sigma / math.sqrt(2.0))
 
     def checked(self, pose: np.ndarray) -> tuple[Chain, ...]:
-        """Chains at one pose; ValueError if out of reach or closer to a singularity than allowed."""
+        """Chains at one pose; StateError if out of reach or closer to a singularity than allowed."""
         chains = self.solve(*pose)
         m = self.margin(chains)
         if m < self.params.min_margin:
-            raise ValueError(f"pose y = {_fmt(pose)} is too close to a singularity: margin "
+            raise StateError(f"pose y = {_fmt(pose)} is too close to a singularity: margin "
                              f"{m:.3f}, allowed >= {self.params.min_margin}")
         return chains
 
@@ -117,7 +118,7 @@ class Kinematics:
         """q' (11,) or (N, 11) = S(y) y' for platform velocity yd of y's shape."""
         y, yd = as_poses(y, "y"), as_poses(yd, "yd")
         if yd.shape != y.shape:
-            raise ValueError(f"yd has shape {yd.shape}, expected {y.shape} like y")
+            raise BadInput(f"yd has shape {yd.shape}, expected {y.shape} like y")
         s = self._each(y, "y", lambda pose: jacobian_from(self.checked(pose), self.l1, self.l2))
         return np.einsum("...ij,...j->...i", s, yd)
 
@@ -149,14 +150,15 @@ def as_poses(a: np.ndarray, name: str) -> np.ndarray:
 
 
 def as_array(a: np.ndarray, name: str, *shapes: tuple[int, ...]) -> np.ndarray:
-    """Finite float array of one of ``shapes`` (-1: any length); ValueError naming ``name``."""
+    """Finite float array of one of ``shapes`` (-1: any length); BadInput naming ``name`` for a
+    wrong shape, StateError for a NaN or inf."""
     a = np.asarray(a, dtype=float)
     if a.shape not in shapes and not any(
             a.ndim == len(sh) and all(n in (-1, m) for n, m in zip(sh, a.shape)) for sh in shapes):
         wanted = " or ".join(str(sh).replace("-1", "N") for sh in shapes)
-        raise ValueError(f"{name} has shape {a.shape}, expected {wanted}")
+        raise BadInput(f"{name} has shape {a.shape}, expected {wanted}")
     if not all_finite(a):
-        raise ValueError(f"{name} = {a} contains NaN or inf")
+        raise StateError(f"{name} = {a} contains NaN or inf")
     return a
 
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from robot.kinematics import CRANKS, ELBOWS, Kinematics
 from robot.parameters import N_CHAINS, LinkInertia, SlideParameters
+from moving_slide.errors import BadInput
 
 SOLREF = "0.002 1"                       # 2 x timestep at 1 ms: stiff loop closures
 SOLIMP = "0.9999 0.9999 0.001 0.5 2"
@@ -21,7 +22,7 @@ SOLIMP = "0.9999 0.9999 0.001 0.5 2"
 def build_mjcf(params: SlideParameters, timestep: float = 1e-3) -> str:
     """MJCF text; drives ``drive0..3`` in the paper's order (columns of B, eq. 40)."""
     if not 0.0 < timestep <= 0.01:
-        raise ValueError(f"timestep = {timestep!r}: must lie in (0, 0.01] s")
+        raise BadInput(f"timestep = {timestep!r}: must lie in (0, 0.01] s")
     home = Kinematics(params).inverse_kinematics(np.zeros(3))
     chains = "\n".join(_chain(params, i, float(home[CRANKS[i]]), float(home[ELBOWS[i]])) for i in range(N_CHAINS))
     pins = "\n".join(f'        <site name="pin{i}" pos="{_v(*params.pin(i), 0)}" size="0.006"/>'

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from moving_slide.errors import BadInput
 
 N_CHAINS = 4
 """Chains of the pinwheel; chain i is chain 0 turned by 90 degrees * i about the centre."""
@@ -57,11 +58,11 @@ class SlideParameters:
         _require("min_margin", self.min_margin, 0.0, 1.0, open_low=True, open_high=True)
         for name in ("pin_angle_deg", "base_x", "base_y"):
             if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"{name} = {getattr(self, name)!r}: must be finite")
+                raise BadInput(f"{name} = {getattr(self, name)!r}: must be finite")
         reach = math.dist(self.base(0), self.pin(0))
         low, high = abs(self.crank_length - self.distal_length), self.crank_length + self.distal_length
         if not low < reach < high:
-            raise ValueError(
+            raise BadInput(
                 f"geometry cannot be assembled at the home pose: base-to-pin distance "
                 f"{reach:.4f} m must lie in ({low:.4f}, {high:.4f}) m (|L1 - L2|, L1 + L2)")
 
@@ -103,4 +104,4 @@ def _require(name: str, value: float, low: float, high: float,
         value < high if open_high or high == math.inf else value <= high)
     if not ok:
         left, right = "(" if open_low else "[", ")" if open_high or high == math.inf else "]"
-        raise ValueError(f"{name} = {value!r}: must lie in {left}{low}, {high}{right}")
+        raise BadInput(f"{name} = {value!r}: must lie in {left}{low}, {high}{right}")

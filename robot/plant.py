@@ -11,6 +11,7 @@ import numpy as np
 from robot.kinematics import as_array
 from robot.parameters import N_CHAINS
 from robot.slide import MovingSlide
+from moving_slide.errors import BadInput
 
 
 INTEGRATORS = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
@@ -44,10 +45,10 @@ class MujocoPlant:
     def __init__(self, slide: MovingSlide, control_period: float = 0.01, timestep: float = 1e-3,
                  integrator: str = "implicitfast") -> None:
         if integrator not in INTEGRATORS:
-            raise ValueError(f"integrator = {integrator!r}: must be one of {sorted(INTEGRATORS)}")
+            raise BadInput(f"integrator = {integrator!r}: must be one of {sorted(INTEGRATORS)}")
         substeps = control_period / timestep
         if not (math.isfinite(substeps) and substeps >= 1 and abs(substeps - round(substeps)) < 1e-9):
-            raise ValueError(f"control_period = {control_period!r} s must be a positive whole multiple "
+            raise BadInput(f"control_period = {control_period!r} s must be a positive whole multiple "
                              f"of timestep = {timestep!r} s")
         self.slide = slide
         self.control_period = control_period

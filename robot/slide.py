@@ -24,6 +24,7 @@ from robot.kinematics import CRANKS, NQ, Kinematics, as_array
 from robot.mjcf import build_mjcf
 from robot.parameters import SlideParameters
 from robot.pinocchio_model import build_model
+from moving_slide.errors import BadInput, SingularMatrixError, StateError
 
 _EPS = 1e-17          # truncation bound of the phi2 series in the discretisation
 _SERIES_MAX = 0.5     # above this bound on ||N Ts|| the series gives way to scipy's expm
@@ -84,7 +85,7 @@ class MovingSlide:
         rows = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
         for theta1, theta2, sin2, c2, (u1x, u1y), (u2x, u2y), (ax, ay), _ in self.kinematics.solve(*q):
             if abs(sin2) < margin:
-                raise ValueError(f"pose y = {y} puts a chain near its serial singularity: "
+                raise StateError(f"pose y = {y} puts a chain near its serial singularity: "
                                  f"|sin(theta2)| = {abs(sin2):.3f}, allowed >= {margin}")
             # rows of [S, d sigma / d y'], two per chain; those of S for theta1 and phi = theta1 + theta2
             # as Chain.rows (inlined: the call costs more than the arithmetic): theta1' = u2 . p' / (L1 sin theta2),
@@ -116,7 +117,7 @@ class MovingSlide:
         w = s.T @ work                                 # [M_y, S' d bias / d y', S' B_act], M_y = S' M S
         _, ng, info = lapack.dposv(w[:, :3], w[:, 3:])  # M_y^{-1} [S' d bias / d y', S' B_act]
         if info != 0:
-            raise np.linalg.LinAlgError(f"M_y = S' M S is not positive definite at y = {y} (info={info})")
+            raise SingularMatrixError(f"M_y = S' M S is not positive definite at y = {y} (info={info})")
         ng[:, :3] *= -0.5                              # N = -1/2 M_y^{-1} S' d bias / d y'; g = M_y^{-1} S' B_act
         return ng
 
@@ -144,7 +145,7 @@ class MovingSlide:
 
 def _check_ts(Ts: float) -> float:
     if not (isinstance(Ts, (int, float)) and math.isfinite(Ts) and Ts > 0.0):
-        raise ValueError(f"Ts = {Ts!r}: must lie in (0, inf) s")
+        raise BadInput(f"Ts = {Ts!r}: must lie in (0, inf) s")
     return Ts
 
 

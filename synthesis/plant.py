@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from moving_slide.errors import BadInput
 
 __all__ = ["GeneralisedPlant", "paper_plant", "PAPER_A", "PAPER_B"]
 
@@ -19,13 +20,13 @@ def _matrix(name: str, value: object, shape: tuple[int, int] | None = None) -> n
     try:
         array = np.array(value, dtype=float)
     except (TypeError, ValueError) as error:
-        raise ValueError(f"{name}: must be a real matrix ({error})") from None
+        raise BadInput(f"{name}: must be a real matrix ({error})") from None
     if array.ndim != 2:
-        raise ValueError(f"{name}: must be a 2-D matrix, got {array.ndim}-D")
+        raise BadInput(f"{name}: must be a 2-D matrix, got {array.ndim}-D")
     if shape is not None and array.shape != shape:
-        raise ValueError(f"{name}: shape must be {shape}, got {array.shape}")
+        raise BadInput(f"{name}: shape must be {shape}, got {array.shape}")
     if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name}: entries must be finite (no NaN or inf)")
+        raise BadInput(f"{name}: entries must be finite (no NaN or inf)")
     array.setflags(write=False)
     return array
 
@@ -35,16 +36,16 @@ def _weight(name: str, value: object, size: int) -> np.ndarray:
     if np.isscalar(value) or np.ndim(value) == 0:
         scalar = float(value)  # type: ignore[arg-type]
         if not np.isfinite(scalar) or scalar <= 0.0:
-            raise ValueError(f"{name}: must be finite and > 0, got {value}")
+            raise BadInput(f"{name}: must be finite and > 0, got {value}")
         weight = scalar * np.eye(size)
         weight.setflags(write=False)
         return weight
     weight = _matrix(name, value, (size, size))
     if not np.allclose(weight, weight.T, rtol=1e-12, atol=0.0):
-        raise ValueError(f"{name}: matrix weight must be symmetric")
+        raise BadInput(f"{name}: matrix weight must be symmetric")
     smallest = float(np.linalg.eigvalsh(weight).min())
     if smallest <= 0.0:
-        raise ValueError(f"{name}: matrix weight must be positive definite (min eigenvalue "
+        raise BadInput(f"{name}: matrix weight must be positive definite (min eigenvalue "
                          f"{smallest:.3g} must be > 0)")
     return weight
 
@@ -71,19 +72,19 @@ class GeneralisedPlant:
         A = _matrix("A", self.A)
         n = A.shape[0]
         if A.shape != (n, n) or n == 0:
-            raise ValueError(f"A: must be square and non-empty, got shape {A.shape}")
+            raise BadInput(f"A: must be square and non-empty, got shape {A.shape}")
         B = _matrix("B", self.B)
         if B.shape[0] != n or B.shape[1] == 0:
-            raise ValueError(f"B: must have {n} rows (n_x) and >= 1 column, got {B.shape}")
+            raise BadInput(f"B: must have {n} rows (n_x) and >= 1 column, got {B.shape}")
         B_xw = _matrix("B_xw", self.B_xw)
         if B_xw.shape[0] != n or B_xw.shape[1] == 0:
-            raise ValueError(f"B_xw: must have {n} rows (n_x) and >= 1 column, got {B_xw.shape}")
+            raise BadInput(f"B_xw: must have {n} rows (n_x) and >= 1 column, got {B_xw.shape}")
         C = _matrix("C", self.C)
         if C.shape[1] != n or not 1 <= C.shape[0] <= n:
-            raise ValueError(f"C: must be (m_y, {n}) with 1 <= m_y <= {n}, got {C.shape}")
+            raise BadInput(f"C: must be (m_y, {n}) with 1 <= m_y <= {n}, got {C.shape}")
         Ts = float(self.Ts)
         if not np.isfinite(Ts) or Ts <= 0.0:
-            raise ValueError(f"Ts: must be finite and > 0, got {self.Ts}")
+            raise BadInput(f"Ts: must be finite and > 0, got {self.Ts}")
         for name, value in (("A", A), ("B", B), ("B_xw", B_xw), ("C", C), ("Ts", Ts)):
             object.__setattr__(self, name, value)
         object.__setattr__(self, "Qy", _weight("Qy", self.Qy, C.shape[0]))
@@ -105,7 +106,7 @@ class GeneralisedPlant:
         solution = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
         residual = np.linalg.norm(lhs @ solution - rhs)
         if residual > 1e-8:
-            raise ValueError(f"A, B, C: no equilibrium holds y at an arbitrary reference "
+            raise BadInput(f"A, B, C: no equilibrium holds y at an arbitrary reference "
                              f"(residual {residual:.3g} must be <= 1e-8); tracking is impossible")
         E, F = solution[:n], solution[n:]
         E.setflags(write=False)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass
 from types import ModuleType
+from moving_slide.errors import BadInput
 
 
 @dataclass(frozen=True)
@@ -32,7 +33,7 @@ METHODS: dict[str, Method] = {
 def check_method(name: str) -> str:
     """``name`` if it is a registered method, else ValueError listing the allowed ones."""
     if name not in METHODS:
-        raise ValueError(f"method: must be one of {', '.join(METHODS)}, got {name!r}")
+        raise BadInput(f"method: must be one of {', '.join(METHODS)}, got {name!r}")
     return name
 
 

@@ -26,6 +26,7 @@ import scipy.linalg as sla
 from synthesis.plant import GeneralisedPlant
 from synthesis.registry import method_module
 from synthesis.sysnorm import StateSpace, anisotropic_norm, h2_norm, hinf_norm
+from moving_slide.errors import BadInput, SynthesisError
 
 __all__ = ["SynthesisError", "SynthesisResult", "h2_design", "hinf_design",
            "anisotropic_design", "closed_loop", "design"]
@@ -39,10 +40,6 @@ _PASSES = (
     {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "tol_ktratio": 1e-10,
      "max_iter": 200},
 )
-
-
-class SynthesisError(ValueError):
-    """The convex problem was not solved to optimality or its gain failed verification."""
 
 
 @dataclass(frozen=True)
@@ -160,7 +157,7 @@ def _closed_loop_norms(plant: GeneralisedPlant, Kx: np.ndarray, a: float) -> dic
     aniso = anisotropic_norm(cl, a, hinf)
     if not aniso.resolved:
         low, high = aniso.interval
-        raise ValueError(f"a: {a} is too large to resolve the anisotropic norm in double "
+        raise BadInput(f"a: {a} is too large to resolve the anisotropic norm in double "
                          f"precision (it lies in [{low:.10g}, {high:.10g}])")
     return {"h2": h2_norm(cl), "hinf": hinf, "anisotropic": aniso.value}
 
@@ -168,7 +165,7 @@ def _closed_loop_norms(plant: GeneralisedPlant, Kx: np.ndarray, a: float) -> dic
 def _check_a(a: float) -> float:
     a = float(a)
     if not (math.isfinite(a) and a >= 0.0):
-        raise ValueError(f"a: mean anisotropy level must be finite and >= 0, got {a}")
+        raise BadInput(f"a: mean anisotropy level must be finite and >= 0, got {a}")
     return a
 
 

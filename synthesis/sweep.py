@@ -10,6 +10,7 @@ import numpy as np
 
 from synthesis.plant import GeneralisedPlant
 from synthesis.statefbk import SynthesisResult, anisotropic_design, h2_design, hinf_design
+from moving_slide.errors import BadInput
 
 __all__ = ["DEFAULT_LEVELS", "Sweep", "sweep"]
 
@@ -55,6 +56,6 @@ def sweep(plant: GeneralisedPlant, levels: Sequence[float] = DEFAULT_LEVELS) -> 
     """Anisotropic designs at each level (sorted), with the H2 and H-infinity designs."""
     ordered = sorted(float(a) for a in levels)
     if not ordered:
-        raise ValueError("levels: need at least one mean anisotropy level")
+        raise BadInput("levels: need at least one mean anisotropy level")
     return Sweep(designs=tuple(anisotropic_design(plant, a) for a in ordered),
                  h2=h2_design(plant, ordered[0]), hinf=hinf_design(plant, ordered[-1]))

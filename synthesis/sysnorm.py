@@ -12,6 +12,7 @@ from functools import cached_property
 
 import numpy as np
 import scipy.linalg as sla
+from moving_slide.errors import BadInput
 
 __all__ = [
     "StateSpace", "h2_norm", "hinf_norm", "hinf_norm_riccati", "AnisotropicNorm",
@@ -34,23 +35,23 @@ class StateSpace:
         for name in ("A", "B", "C", "D"):
             value = np.array(getattr(self, name), dtype=float)
             if value.ndim != 2:
-                raise ValueError(f"{name}: must be a 2-D matrix, got {value.ndim}-D")
+                raise BadInput(f"{name}: must be a 2-D matrix, got {value.ndim}-D")
             if not np.all(np.isfinite(value)):
-                raise ValueError(f"{name}: entries must be finite (no NaN or inf)")
+                raise BadInput(f"{name}: entries must be finite (no NaN or inf)")
             value.setflags(write=False)
             mats[name] = value
         n = mats["A"].shape[0]
         if mats["A"].shape != (n, n):
-            raise ValueError(f"A: must be square, got {mats['A'].shape}")
+            raise BadInput(f"A: must be square, got {mats['A'].shape}")
         if mats["B"].shape[0] != n:
-            raise ValueError(f"B: must have {n} rows (n_x), got {mats['B'].shape}")
+            raise BadInput(f"B: must have {n} rows (n_x), got {mats['B'].shape}")
         if mats["C"].shape[1] != n:
-            raise ValueError(f"C: must have {n} columns (n_x), got {mats['C'].shape}")
+            raise BadInput(f"C: must have {n} columns (n_x), got {mats['C'].shape}")
         if mats["D"].shape != (mats["C"].shape[0], mats["B"].shape[1]):
-            raise ValueError(f"D: shape must be {(mats['C'].shape[0], mats['B'].shape[1])}, "
+            raise BadInput(f"D: shape must be {(mats['C'].shape[0], mats['B'].shape[1])}, "
                              f"got {mats['D'].shape}")
         if not (np.isfinite(self.dt) and self.dt > 0):
-            raise ValueError(f"dt: must be finite and > 0, got {self.dt}")
+            raise BadInput(f"dt: must be finite and > 0, got {self.dt}")
         for name, value in mats.items():
             object.__setattr__(self, name, value)
 
@@ -88,7 +89,7 @@ class StateSpace:
         """ValueError unless A is Schur-stable."""
         rho = self.spectral_radius
         if not rho < 1.0:
-            raise ValueError(f"system: must be Schur-stable (spectral radius {rho:.6g} must "
+            raise BadInput(f"system: must be Schur-stable (spectral radius {rho:.6g} must "
                              f"be < 1)")
 
     def series(self, first: StateSpace) -> StateSpace:
@@ -119,7 +120,7 @@ def h2_norm(sys: StateSpace) -> float:
     sys.require_stable()
     W = _stein(sys.A, sys.B @ sys.B.T) if sys.n else np.zeros((0, 0))
     if W is None:
-        raise ValueError("h2_norm: the Gramian's Lyapunov equation did not converge")
+        raise BadInput("h2_norm: the Gramian's Lyapunov equation did not converge")
     return math.sqrt(max(float(np.sum((sys.C @ W) * sys.C) + np.sum(sys.D ** 2)), 0.0))
 
 
@@ -185,7 +186,7 @@ def hinf_norm(sys: StateSpace, rtol: float = 1e-10) -> tuple[float, float]:
             break
         lower, theta_peak = float(values[best]), float(thetas[best])
     else:
-        raise ValueError("hinf_norm: Bruinsma-Steinbuch iteration did not converge")
+        raise BadInput("hinf_norm: Bruinsma-Steinbuch iteration did not converge")
     return lower, theta_peak
 
 
@@ -378,7 +379,7 @@ def _riccati_point(sys: StateSpace, q: float) -> _RiccatiPoint | None:
 def _check_level(a: float) -> float:
     a = float(a)
     if not (math.isfinite(a) and a >= 0.0):
-        raise ValueError(f"a: mean anisotropy level must be finite and >= 0, got {a}")
+        raise BadInput(f"a: mean anisotropy level must be finite and >= 0, got {a}")
     return a
 
 
@@ -417,7 +418,7 @@ def _solve_level(sys: StateSpace, a: float, hinf: float) -> _Level:
 
     def bracket() -> _Level:
         if best is None:
-            raise ValueError("anisotropic_norm: the Riccati equation has no stabilising "
+            raise BadInput("anisotropic_norm: the Riccati equation has no stabilising "
                              "solution for any computable q")
         upper = min(hi[2].norm, hinf) if hi is not None else hinf
         resolved = upper - best.norm <= 1e-9 * best.norm
@@ -455,7 +456,7 @@ def _solve_level(sys: StateSpace, a: float, hinf: float) -> _Level:
         if not left < candidate < right:
             candidate = 0.5 * (left + right) if math.isfinite(left) else right - 2.0
         u = candidate
-    raise ValueError("anisotropic_norm: the level equation A(q) = a did not converge")
+    raise BadInput("anisotropic_norm: the level equation A(q) = a did not converge")
 
 
 def anisotropic_norm(sys: StateSpace, a: float, hinf: float | None = None) -> AnisotropicNorm:
@@ -481,14 +482,14 @@ def worst_case_filter(sys: StateSpace, a: float) -> StateSpace:
     sys.require_stable()
     hinf = hinf_norm(sys)[0]
     if h2_norm(sys) / math.sqrt(sys.m) >= hinf * (1.0 - 1e-12):
-        raise ValueError("system: F*F is constant on the unit circle, every input attains the "
+        raise BadInput("system: F*F is constant on the unit circle, every input attains the "
                          "norm; there is no unique worst-case filter")
     if a == 0.0:
         return StateSpace(np.zeros((0, 0)), np.zeros((0, sys.m)), np.zeros((sys.m, 0)),
                           np.eye(sys.m), sys.dt)
     level = _solve_level(sys, a, hinf)
     if not level.resolved:
-        raise ValueError(f"a: {a} is beyond the mean anisotropy double precision resolves for "
+        raise BadInput(f"a: {a} is beyond the mean anisotropy double precision resolves for "
                          f"this system; use a smaller level")
     point = level.point
     root = sla.sqrtm(point.Sigma).real
@@ -502,7 +503,7 @@ def mean_anisotropy(filt: StateSpace) -> float:
     m = filt.p
     total = h2_norm(filt) ** 2
     if total == 0.0:
-        raise ValueError("filter: output is identically zero; mean anisotropy undefined")
+        raise BadInput("filter: output is identically zero; mean anisotropy undefined")
     if filt.m < m:  # S(w) has rank <= m_in < m everywhere: not absolutely continuous
         return math.inf
     DD = filt.D @ filt.D.T
@@ -514,7 +515,7 @@ def mean_anisotropy(filt: StateSpace) -> float:
             P = sla.solve_discrete_are(filt.A.T, filt.C.T, filt.B @ filt.B.T, DD,
                                        s=filt.B @ filt.D.T)
         except (np.linalg.LinAlgError, ValueError) as error:
-            raise ValueError(f"filter: the innovations Riccati equation has no stabilising "
+            raise BadInput(f"filter: the innovations Riccati equation has no stabilising "
                              f"solution (spectral density singular on the unit circle?): "
                              f"{error}") from None
         Sigma_e = filt.C @ P @ filt.C.T + DD

@@ -20,6 +20,7 @@ from moving_slide.checks import check_finite_at_least, check_positive
 from scenarios.definition.disturbances import NoiseSettings
 from scenarios.definition.tables import did_you_mean, from_table
 from scenarios.definition.trajectory import STrajectory
+from moving_slide.errors import BadInput
 
 DATA = Path(__file__).parent / "data"
 CONTROLLERS = tuple(REGISTERED)  # the registered controllers' names, in order
@@ -45,11 +46,11 @@ class TimingSettings:
         check_positive("Ts", self.Ts)
         check_positive("physics_step", self.physics_step)
         if self.integrator not in INTEGRATORS:
-            raise ValueError(f"integrator: must be one of {', '.join(sorted(INTEGRATORS))}, "
+            raise BadInput(f"integrator: must be one of {', '.join(sorted(INTEGRATORS))}, "
                              f"got {self.integrator!r}")
         ratio = self.Ts / self.physics_step
         if ratio < 1.0 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-            raise ValueError(
+            raise BadInput(
                 f"Ts = {self.Ts!r}: must be a whole multiple (>= 1) of physics_step = "
                 f"{self.physics_step!r} s, got {ratio:.6g} physics steps per control period"
             )
@@ -108,35 +109,35 @@ class Scenario:
 
     def __post_init__(self) -> None:
         if not self.name or self.name.strip(".") == "" or any(c in self.name for c in "/\\\0"):
-            raise ValueError(f"name: must be a non-empty string without '/' or '\\' (it names the "
+            raise BadInput(f"name: must be a non-empty string without '/' or '\\' (it names the "
                              f"recordings), got {self.name!r}")
         if self.seed < 0:
-            raise ValueError(f"seed: must be an integer >= 0, got {self.seed!r}")
+            raise BadInput(f"seed: must be an integer >= 0, got {self.seed!r}")
         if self.repeat < 1:
-            raise ValueError(f"repeat: must be an integer >= 1, got {self.repeat!r}")
+            raise BadInput(f"repeat: must be an integer >= 1, got {self.repeat!r}")
         if self.baseline and self.baseline == self.name:
-            raise ValueError(f"baseline: must name another scenario, got its own name {self.name!r}")
+            raise BadInput(f"baseline: must name another scenario, got its own name {self.name!r}")
         if self.timing.Ts > self.trajectory.duration / 10:
-            raise ValueError(f"timing.Ts = {self.timing.Ts!r}: must lie in (0, "
+            raise BadInput(f"timing.Ts = {self.timing.Ts!r}: must lie in (0, "
                              f"{self.trajectory.duration / 10:g}] s (a tenth of the trajectory)")
         steps = self.duration / self.timing.Ts
         if steps > MAX_STEPS:
             most = int(MAX_STEPS * self.timing.Ts // self.trajectory.duration)
             what, hint = ((f"repeat = {self.repeat!r}", f"repeat <= {most} here") if most else
                           ("trajectory", "shorten trajectory.motion or rest, or raise timing.Ts"))
-            raise ValueError(f"{what}: the run would be {steps:.3g} control steps ({self.duration:g} s "
+            raise BadInput(f"{what}: the run would be {steps:.3g} control steps ({self.duration:g} s "
                              f"at Ts = {self.timing.Ts:g} s), allowed <= {MAX_STEPS:.0e} ({hint})")
         for i, (start, end) in enumerate(self.noise.windows):
             if end > self.duration + 1e-12:
-                raise ValueError(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
+                raise BadInput(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
                                  f"allowed within [0, {self.duration:g}] s")
         if self.controllers.mpc_tuned.nominal_error_std == 0.0 and self.noise.measurement_std == 0.0:
-            raise ValueError("controllers.mpc_tuned.nominal_error_std: must be > 0 when "
+            raise BadInput("controllers.mpc_tuned.nominal_error_std: must be > 0 when "
                              "noise.measurement_std is 0 (nothing to derive it from)")
         try:
             self.trajectory.check_reach(self.robot)
         except ValueError as error:
-            raise ValueError(f"trajectory: {error}") from None
+            raise BadInput(f"trajectory: {error}") from None
 
     @property
     def duration(self) -> float:
@@ -152,7 +153,7 @@ def scenario_from_dict(table: dict, source: str) -> Scenario:
     try:
         return from_table(Scenario, table, "scenario")
     except ValueError as error:
-        raise ValueError(f"{source}: {str(error).removeprefix('scenario.').removeprefix('scenario: ')}") from None
+        raise BadInput(f"{source}: {str(error).removeprefix('scenario.').removeprefix('scenario: ')}") from None
 
 
 def shipped_scenarios() -> list[str]:
@@ -164,14 +165,14 @@ def scenario_path(name_or_path: str) -> Path:
     path = Path(name_or_path)
     if path.suffix == ".toml" or path.parent != Path("."):
         if path.is_dir():
-            raise ValueError(f"scenario file {str(path)!r} is a folder, expected a .toml file")
+            raise BadInput(f"scenario file {str(path)!r} is a folder, expected a .toml file")
         if not path.is_file():
-            raise ValueError(f"scenario file {str(path)!r} does not exist")
+            raise BadInput(f"scenario file {str(path)!r} does not exist")
         return path
     shipped = DATA / f"{name_or_path}.toml"
     if not shipped.is_file():
         names = shipped_scenarios()
-        raise ValueError(f"unknown scenario {name_or_path!r}{did_you_mean(name_or_path, names)}; "
+        raise BadInput(f"unknown scenario {name_or_path!r}{did_you_mean(name_or_path, names)}; "
                          f"shipped: {', '.join(names)}, or give a path to a .toml file")
     return shipped
 
@@ -182,9 +183,9 @@ def load_scenario(name_or_path: str) -> Scenario:
     try:
         table = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{path}: TOML syntax error: {error}") from None
+        raise BadInput(f"{path}: TOML syntax error: {error}") from None
     except UnicodeDecodeError as error:
-        raise ValueError(f"{path}: not a UTF-8 text file (byte {error.start}: "
+        raise BadInput(f"{path}: not a UTF-8 text file (byte {error.start}: "
                          f"{error.object[error.start]:#04x})") from None
     table.setdefault("name", path.stem)
     return scenario_from_dict(table, str(path))

@@ -16,6 +16,7 @@ import types
 import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
+from moving_slide.errors import BadInput
 
 T = TypeVar("T")
 
@@ -50,27 +51,27 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
                 return coerce(value, option, where)
             except ValueError:
                 continue
-        raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+        raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
     if origin is tuple:
         args = typing.get_args(hint)
         if not isinstance(value, (list, tuple)):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
         if len(args) == 2 and args[1] is Ellipsis:
             return tuple(coerce(v, args[0], f"{where}[{i}]") for i, v in enumerate(value))
         if len(value) != len(args):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {len(value)} values")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {len(value)} values")
         return tuple(coerce(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
     if hint is float:  # nan / inf pass here: the dataclass's range check names the range
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"{where}: expected a number, got {value!r}")
+            raise BadInput(f"{where}: expected a number, got {value!r}")
         return float(value)
     if hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"{where}: expected an integer, got {value!r}")
+            raise BadInput(f"{where}: expected an integer, got {value!r}")
         return value
     if hint is bool or hint is str:
         if not isinstance(value, hint):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
         return value
     if dataclasses.is_dataclass(hint):
         return from_table(hint, value, where)
@@ -80,12 +81,12 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
 def from_table(cls: type[T], table: Any, where: str) -> T:
     """Instantiate dataclass ``cls`` from a TOML table located at ``where``."""
     if not isinstance(table, Mapping):
-        raise ValueError(f"{where}: expected a table, got {table!r}")
+        raise BadInput(f"{where}: expected a table, got {table!r}")
     hints = typing.get_type_hints(cls)
     names = [f.name for f in dataclasses.fields(cls) if f.init]
     for key in table:
         if key not in names:
-            raise ValueError(
+            raise BadInput(
                 f"{where}.{key}: unknown key{did_you_mean(key, names)}; allowed: {', '.join(names)}"
             )
     values = {key: coerce(value, hints[key], f"{where}.{key}") for key, value in table.items()}
@@ -93,10 +94,10 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
         built = cls(**values)
     except ValueError as error:
         message = str(error)
-        raise ValueError(message if message.startswith(where) else f"{where}: {message}") from None
+        raise BadInput(message if message.startswith(where) else f"{where}: {message}") from None
     for key, value in values.items():  # the net under the range checks: no nan / inf gets in
         if not _finite(value):
-            raise ValueError(f"{where}.{key}: must be finite, got {table[key]!r}")
+            raise BadInput(f"{where}.{key}: must be finite, got {table[key]!r}")
     return built
 
 

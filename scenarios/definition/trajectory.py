@@ -22,6 +22,7 @@ import numpy as np
 
 from robot.kinematics import Kinematics
 from robot.parameters import SlideParameters
+from moving_slide.errors import BadInput, StateError
 
 
 @dataclass(frozen=True)
@@ -72,12 +73,12 @@ class STrajectory:
         for name in ("radius", "line_length", "motion", "ramp"):
             _positive(name, getattr(self, name))
         if not (math.isfinite(self.rest) and self.rest >= 0.0):
-            raise ValueError(f"rest = {self.rest!r}: must lie in [0, inf) s")
+            raise BadInput(f"rest = {self.rest!r}: must lie in [0, inf) s")
         if not self.ramp <= self.motion / 2:
-            raise ValueError(f"ramp = {self.ramp!r}: must lie in (0, motion / 2 = {self.motion / 2}] s")
+            raise BadInput(f"ramp = {self.ramp!r}: must lie in (0, motion / 2 = {self.motion / 2}] s")
         for name in ("centre_x", "centre_y", "tilt_deg"):
             if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"{name} = {getattr(self, name)!r}: must be finite")
+                raise BadInput(f"{name} = {getattr(self, name)!r}: must be finite")
         self.check_reach(SlideParameters())
 
     @cached_property
@@ -132,7 +133,7 @@ class STrajectory:
     def sample(self, Ts: float) -> ReferenceSamples:
         """Reference at t_k = k Ts, k = 0 .. duration / Ts."""
         if not (math.isfinite(Ts) and 0.0 < Ts <= self.duration / 10):
-            raise ValueError(f"Ts = {Ts!r}: must lie in (0, {self.duration / 10}] s")
+            raise BadInput(f"Ts = {Ts!r}: must lie in (0, {self.duration / 10}] s")
         t = np.arange(int(math.floor(self.duration / Ts + 1e-9)) + 1) * Ts
         s, sd, sdd = self._progress(t)
         p, tangent, kappa = self._along(s)
@@ -171,14 +172,14 @@ class STrajectory:
             poses = np.column_stack((p, np.zeros(len(p))))
             try:
                 margin = kin.singularity_margin(poses)
-            except ValueError as error:
-                raise ValueError(f"S trajectory segment '{seg.label}': {error}") from None
+            except StateError as error:
+                raise BadInput(f"S trajectory segment '{seg.label}': {error}") from None
             if np.min(margin) < params.min_margin:
                 k = int(np.argmin(margin))
-                raise ValueError(f"S trajectory segment '{seg.label}' passes {np.round(p[k], 4)} "
+                raise BadInput(f"S trajectory segment '{seg.label}' passes {np.round(p[k], 4)} "
                                  f"with singularity margin {margin[k]:.3f}, allowed >= {params.min_margin}")
 
 
 def _positive(name: str, value: float) -> None:
     if not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} = {value!r}: must lie in (0, inf)")
+        raise BadInput(f"{name} = {value!r}: must lie in (0, inf)")

@@ -7,28 +7,29 @@ from pathlib import Path
 
 from scenarios.definition.settings import Scenario
 from scenarios.simulation.runlog import RunLog
+from moving_slide.errors import BadInput
 
 
 def _pyplot():
     try:
         import matplotlib
     except ImportError:
-        raise ValueError("--figure needs matplotlib: pip install 'moving-slide[figure]'") from None
+        raise BadInput("the figure needs matplotlib: pip install 'moving-slide[figure]'") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt
 
 
 def check_figure_path(path: Path) -> None:
-    """ValueError before any work if the figure cannot be written."""
+    """BadInput before any work if the figure cannot be written."""
     _pyplot()
     if path.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise ValueError(f"--figure {str(path)!r}: must end in .png, .pdf or .svg")
+        raise BadInput(f"figure {str(path)!r}: must end in .png, .pdf or .svg")
     folder = path.parent if str(path.parent) else Path(".")
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"--figure {str(path)!r}: {str(folder)!r} is a file, not a folder")
+        raise BadInput(f"figure {str(path)!r}: {str(folder)!r} is a file, not a folder")
     if not folder.is_dir():
-        raise ValueError(f"--figure {str(path)!r}: folder {str(folder)!r} does not exist")
+        raise BadInput(f"figure {str(path)!r}: folder {str(folder)!r} does not exist")
 
 
 def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog]) -> None:

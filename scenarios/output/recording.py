@@ -44,6 +44,7 @@ import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
 from scenarios.simulation.runlog import RunLog
+from moving_slide.errors import BadInput
 
 APPLICATION_ID = "moving-slide"
 TIME = "time"
@@ -115,14 +116,14 @@ def _check(log: RunLog, link_points: np.ndarray | None, reference_path: np.ndarr
     }
     for name, (array, shape) in shapes.items():
         if np.shape(array) != shape:
-            raise ValueError(f"RunLog.{name} has shape {np.shape(array)}, expected {shape} (steps={n})")
+            raise BadInput(f"RunLog.{name} has shape {np.shape(array)}, expected {shape} (steps={n})")
     for name, array in log.extras.items():
         if np.ndim(array) not in (1, 2) or np.shape(array)[0] != n:
-            raise ValueError(f"RunLog.extras[{name!r}] has shape {np.shape(array)}, expected ({n},) or ({n}, k)")
+            raise BadInput(f"RunLog.extras[{name!r}] has shape {np.shape(array)}, expected ({n},) or ({n}, k)")
     if link_points is not None and np.shape(link_points) != (n, 4, 3, 2):
-        raise ValueError(f"link_points has shape {np.shape(link_points)}, expected ({n}, 4, 3, 2)")
+        raise BadInput(f"link_points has shape {np.shape(link_points)}, expected ({n}, 4, 3, 2)")
     if reference_path is not None and (np.ndim(reference_path) != 2 or np.shape(reference_path)[1] != 2):
-        raise ValueError(f"reference_path has shape {np.shape(reference_path)}, expected (M, 2)")
+        raise BadInput(f"reference_path has shape {np.shape(reference_path)}, expected (M, 2)")
 
 
 def robot_bounds(link_points: np.ndarray | None) -> rrb.VisualBounds2D | None:
@@ -293,7 +294,7 @@ def read_scalar_series(path: Path, entity: str) -> tuple[np.ndarray, np.ndarray]
         times.append(batch.column(TIME).cast(pa.int64()).to_numpy() / 1e9)
         values.append(scalars.flatten().to_numpy().reshape(len(scalars), -1))
     if not times:
-        raise ValueError(f"no time series {entity!r} in {path}")
+        raise BadInput(f"no time series {entity!r} in {path}")
     t, v = np.concatenate(times), np.concatenate(values)
     order = np.argsort(t, kind="stable")
     return t[order], (v[order, 0] if v.shape[1] == 1 else v[order])

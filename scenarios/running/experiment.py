@@ -24,31 +24,32 @@ from scenarios.evaluation.metrics import run_metrics
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.output.recording import write_recording
 from scenarios.definition.reference import scenario_reference
+from moving_slide.errors import BadInput, StateError
 
 
 def check_output_path(path: Path | None) -> None:
-    """ValueError before any work if a recording could not be written at ``path``."""
+    """BadInput before any work if a recording could not be written at ``path``."""
     if path is None:
         return
     folder = path.parent if str(path.parent) else Path(".")
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"--out {str(path)!r}: {str(folder)!r} is a file, not a folder")
+        raise BadInput(f"recording {str(path)!r}: {str(folder)!r} is a file, not a folder")
     if not folder.is_dir():
-        raise ValueError(f"--out {str(path)!r}: folder {str(folder)!r} does not exist")
+        raise BadInput(f"recording {str(path)!r}: folder {str(folder)!r} does not exist")
     if path.exists() and path.is_dir():
-        raise ValueError(f"--out {str(path)!r}: is a folder, expected a .rrd file path")
+        raise BadInput(f"recording {str(path)!r}: is a folder, expected a .rrd file path")
     probe = folder / f".moving-slide-write-test-{np.random.default_rng().integers(1 << 62)}"
     try:
         probe.touch()
         probe.unlink()
     except OSError as error:
-        raise ValueError(f"--out {str(path)!r}: folder is not writable ({error.strerror})") from None
+        raise BadInput(f"recording {str(path)!r}: folder is not writable ({error.strerror})") from None
 
 
 def _link_points(slide: MovingSlide, y: np.ndarray) -> np.ndarray | None:
     try:
         return slide.link_points(y) if y.shape[0] else None
-    except ValueError:  # a diverged run's last poses may be out of reach: draw no robot
+    except StateError:  # a diverged run's last poses may be out of reach: draw no robot
         return None
 
 
@@ -87,7 +88,7 @@ def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) ->
             if not folder.exists():
                 folder.mkdir(parents=True)
         except OSError as error:
-            raise ValueError(f"--out {str(out)!r}: cannot create folder {str(folder)!r} "
+            raise BadInput(f"recording {str(out)!r}: cannot create folder {str(folder)!r} "
                              f"({error.strerror})") from None
         check_output_path(Path(out))
     slide = MovingSlide(scenario.robot)

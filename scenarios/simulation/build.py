@@ -11,11 +11,12 @@ from robot import MovingSlide
 from scenarios.definition.settings import Scenario
 from scenarios.definition.tables import did_you_mean
 from scenarios.simulation.gains import averaged_plant_matrices, scenario_gains
+from moving_slide.errors import BadInput
 
 
 def check_controller_name(name: str) -> str:
     if name not in CONTROLLERS:
-        raise ValueError(f"controller {name!r} is unknown{did_you_mean(name, CONTROLLERS)}; "
+        raise BadInput(f"controller {name!r} is unknown{did_you_mean(name, CONTROLLERS)}; "
                          f"allowed: {', '.join(CONTROLLERS)}")
     return name
 

@@ -4,8 +4,9 @@ controller, hold its torques over the physics substeps.
 ``simulate`` is a pure function of (scenario, controller, seed): the noise is drawn up front
 from the seed, the plant is built fresh, and nothing global is touched. It never raises for
 a run that goes wrong: a divergence (non-finite state or torque, tracking error beyond the
-scenario's limits, a pose near a singularity) or a Ctrl-C ends the run early and the
-returned ``RunLog`` holds every step completed so far, with ``status`` saying why.
+scenario's limits, a pose near a singularity, a ``StateError`` from the model or the
+controller) or a Ctrl-C ends the run early and the returned ``RunLog`` holds every step
+completed so far, with ``status`` saying why. Any other exception is a bug and propagates.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import time
 import numpy as np
 
 from controllers import Controller
+from moving_slide.errors import StateError
 from robot import MovingSlide, MujocoPlant
 from scenarios.definition.settings import Scenario
 from scenarios.definition.disturbances import draw_noise
@@ -34,7 +36,7 @@ SINGULARITY_CHECK_PERIOD = 10  # steps between checks of the pose's distance to 
 
 def _near_singular(slide: MovingSlide, y: np.ndarray) -> str:
     """Why the pose is unsafe ('' if it is not): out of reach or below the margin."""
-    margin = slide.singularity_margin(y)  # ValueError if out of reach
+    margin = slide.singularity_margin(y)  # StateError if out of reach
     if margin < slide.params.min_margin:
         return (f"pose {np.round(y, 4).tolist()} has singularity margin {margin:.3f} < "
                 f"robot.min_margin = {slide.params.min_margin:g}")
@@ -113,7 +115,8 @@ def simulate(
             k = steps
     except KeyboardInterrupt:
         status = "interrupted"
-    except ValueError as error:  # the model refuses the pose (out of reach, near singular)
+    except StateError as error:  # the model or controller refuses the state (non-finite,
+        # out of reach, singular); any other error is a bug and propagates as one
         finite = all(np.isfinite(part).all() for part in plant.state())
         status = f"diverged at t = {t[k]:.2f} s: {error if finite else 'non-finite state'}"
     # rows 0 .. done-1 are complete; a diverged step keeps its row (state and torque that broke)

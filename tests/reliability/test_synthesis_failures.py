@@ -18,6 +18,7 @@ import scenarios.simulation.gains
 import synthesis.statefbk as statefbk
 from scenarios.cli.main import main
 from synthesis.plant import GeneralisedPlant, paper_plant
+from moving_slide.errors import EXIT_SYNTHESIS_FAILED
 from synthesis.statefbk import SynthesisError, SynthesisResult, design
 
 PLANT = paper_plant()
@@ -126,7 +127,8 @@ def test_the_cli_reports_a_failed_synthesis_and_caches_nothing(
     monkeypatch.setenv("MOVING_SLIDE_CACHE", str(tmp_path / "cache"))
     force_status(monkeypatch, ["infeasible"])
     out = tmp_path / "h2.rrd"
-    assert main(["run", "paper-identical", "--controller", "h2", "--out", str(out)]) == 2
+    # a synthesis failure is not bad input: its own exit code (moving_slide.errors)
+    assert main(["run", "paper-identical", "--controller", "h2", "--out", str(out)]) == EXIT_SYNTHESIS_FAILED == 4
     assert capsys.readouterr().err.strip().splitlines() == [
         "moving-slide: error: h2: infeasible (status infeasible) for this plant, weights and a = 0.25"]
     assert not out.exists() and not list(tmp_path.rglob("*.json"))

@@ -142,7 +142,9 @@ def test_uncontrollable_unstable_mode_is_infeasible() -> None:
     for design in (h2_design, hinf_design, lambda p: anisotropic_design(p, 0.5)):
         with pytest.raises(SynthesisError, match="infeasible.*not stabilisable"):
             design(plant)
-    assert issubclass(SynthesisError, ValueError)
+    # a failed synthesis is not bad input (exit 4, not 2): no ValueError, so that no
+    # `except ValueError` for bad settings swallows it
+    assert not issubclass(SynthesisError, ValueError)
 
 
 def test_too_large_level_is_a_clear_error() -> None:

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from scenarios.definition.settings import Scenario, load_scenario
+from moving_slide.errors import EXIT_DIVERGED, EXIT_INTERRUPTED, BadInput
 
 DEFAULT_FOLDER = Path("recordings")
-EXIT_DIVERGED = 3
-EXIT_INTERRUPTED = 130
 
 
 def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
@@ -25,8 +26,18 @@ def scenario_and_seed(args: argparse.Namespace) -> tuple[Scenario, int]:
     scenario = load_scenario(args.scenario)
     seed = scenario.seed if args.seed is None else args.seed
     if seed < 0:
-        raise ValueError(f"--seed: must be an integer >= 0, got {seed}")
+        raise BadInput(f"--seed: must be an integer >= 0, got {seed}")
     return scenario, seed
+
+
+@contextmanager
+def naming(flag: str) -> Iterator[None]:
+    """Bad input the library finds in the value of ``flag``: reported with the flag's name
+    (library messages name what the value is, never the CLI's flags)."""
+    try:
+        yield
+    except BadInput as error:
+        raise type(error)(f"{flag}: {error}") from None
 
 
 def status_exit(statuses: list[str]) -> int:

@@ -8,13 +8,14 @@ import json
 from pathlib import Path
 
 from scenarios.evaluation.claims import evaluate
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
-                                       scenario_and_seed, status_exit)
+from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, naming,
+                                           say, scenario_and_seed, status_exit)
 from controllers.registry import CONTROLLERS
 from scenarios.definition.settings import load_scenario
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.running.experiment import check_output_path, compare
 from scenarios.output.report import claims_text, comparison_json, table
+from moving_slide.errors import BadInput
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -51,15 +52,17 @@ def handle(args: argparse.Namespace) -> int:
         folder = DEFAULT_FOLDER
     if not folder.is_dir():
         what = "is a file, not a folder" if folder.exists() else "folder does not exist"
-        raise ValueError(f"--out {str(folder)!r}: {what}")
-    check_output_path(folder / "probe.rrd")
+        raise BadInput(f"--out {str(folder)!r}: {what}")
+    with naming("--out"):
+        check_output_path(folder / "probe.rrd")
     if args.figure is not None:
         from scenarios.output.figure import check_figure_path
-        check_figure_path(args.figure)
+        with naming("--figure"):
+            check_figure_path(args.figure)
     try:
         baseline = load_scenario(scenario.baseline) if scenario.baseline else None
-    except ValueError as error:
-        raise ValueError(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
+    except BadInput as error:
+        raise BadInput(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
 
     outcomes = compare(scenario, seed, folder, tuple(CONTROLLERS), _progress(len(CONTROLLERS)))
     statuses = [o.log.status for o in outcomes.values()]

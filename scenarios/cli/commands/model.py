@@ -14,6 +14,7 @@ import numpy as np
 from robot import MovingSlide, averaged_model
 from scenarios.definition.trajectory import STrajectory
 from synthesis.plant import PAPER_A, PAPER_B
+from moving_slide.errors import BadInput
 
 PAPER_TS = 0.01                       # sampling period of eqs. (39)-(40)
 COUPLING = ((2, 3), (2, 4), (5, 3), (5, 4))   # psi-row velocity couplings of A
@@ -36,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
         try:
             args.mjcf.write_text(slide.mjcf())
         except OSError as error:
-            raise ValueError(f"--mjcf: cannot write {args.mjcf}: {error.strerror}") from None
+            raise BadInput(f"--mjcf: cannot write {args.mjcf}: {error.strerror}") from None
         print(f"wrote {args.mjcf} (python -m mujoco.viewer --mjcf {args.mjcf})", file=sys.stderr)
         if not args.json:
             return 0

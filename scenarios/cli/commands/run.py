@@ -7,8 +7,8 @@ import json
 from pathlib import Path
 
 from scenarios.simulation.build import check_controller_name
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
-                                       scenario_and_seed, status_exit)
+from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, naming,
+                                           say, scenario_and_seed, status_exit)
 from controllers.registry import CONTROLLERS
 from scenarios.running.experiment import check_output_path, recording_path, run_one
 from scenarios.output.report import outcome_json, table
@@ -32,7 +32,8 @@ def handle(args: argparse.Namespace) -> int:
     if out is None:
         DEFAULT_FOLDER.mkdir(exist_ok=True)
         out = recording_path(DEFAULT_FOLDER, scenario, name, seed)
-    check_output_path(out)
+    with naming("--out"):
+        check_output_path(out)
     outcome = run_one(scenario, name, seed, out)
     if args.json:
         print(json.dumps({"scenario": scenario.name, "seed": seed, "controller": name,

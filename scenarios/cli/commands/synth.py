@@ -10,6 +10,7 @@ from synthesis.plant import GeneralisedPlant, paper_plant
 from synthesis.registry import METHODS
 from synthesis.statefbk import SynthesisResult, design
 from synthesis.sweep import sweep
+from moving_slide.errors import BadInput
 
 PLANTS = ["paper", "model"]
 
@@ -54,7 +55,7 @@ def plant_from_args(args: argparse.Namespace) -> GeneralisedPlant:
         from scenarios.definition.settings import load_scenario
         from scenarios.simulation.gains import model_plant
         return model_plant(load_scenario(args.scenario), args.qy, args.qu)
-    raise ValueError(f"--plant: must be one of {PLANTS}, got {args.plant!r}")
+    raise BadInput(f"--plant: must be one of {PLANTS}, got {args.plant!r}")
 
 
 def _summary(result: SynthesisResult) -> str:
