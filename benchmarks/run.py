@@ -11,7 +11,9 @@
   without its re-linearisation; the model evaluation (f, g, A, B); MPC step against Np;
 - synthesis of each method on the paper plant and the scenario's model plant (the disk
   cache bypassed, cvxpy problem construction included), the 6-state anisotropic norm;
-- peak RSS of ``moving-slide compare`` in a subprocess and the size of each ``.rrd``.
+- peak RSS of ``moving-slide compare`` in a subprocess and the size of each ``.rrd``;
+- the import time of each CLI command in a fresh process (``cli_import_s``: ``--help``,
+  ``model``, ``synth``, ``run`` with its gain cached, ``compare``).
 
 Medians of repeats. BLAS runs single-threaded unless OPENBLAS_NUM_THREADS is set (as in the
 other benchmarks: the matrices are small and the loop is one thread). Static gains are
@@ -266,6 +268,37 @@ def anisotropic_norm_ms(scenario: Scenario, repeats: int) -> float:
     return median_ms(lambda: anisotropic_norm(StateSpace(cl.A, cl.B, cl.C, cl.D, cl.dt), entry.a), repeats)
 
 
+# ---------------------------------------------------------------------------- CLI imports
+def import_seconds(stderr: str) -> float:
+    """Total import time [s] in the ``python -X importtime`` report ``stderr``: the sum of the
+    cumulative times of the top-level imports (the report's lines at nesting level 0)."""
+    total_us = 0
+    for line in stderr.splitlines():
+        if not line.startswith("import time:"):
+            continue
+        _, cumulative, name = line.removeprefix("import time:").split("|")
+        if cumulative.strip().isdigit() and len(name) - len(name.lstrip()) == 1:
+            total_us += int(cumulative)
+    return total_us / 1e6
+
+
+def cli_imports(scenario_name: str, folder: Path) -> dict[str, float]:
+    """Import time [s] of each CLI command in a fresh process (``-X importtime``): what
+    ``--help``, ``model``, ``synth`` and a ``run`` whose gain is cached import (``compare``'s
+    is measured with its memory, below). The gains must be in the cache already."""
+    commands = {"--help": ["--help"], "model": ["model", "--json"],
+                "synth": ["synth", "--method", "h2", "--json"],
+                "run": ["run", scenario_name, "--controller", "h2", "--out", str(folder / "run.rrd")]}
+    out = {}
+    for label, argv in commands.items():
+        done = subprocess.run([sys.executable, "-X", "importtime", "-c",
+                               "import sys; from scenarios.cli.main import main; "
+                               "sys.exit(main(sys.argv[1:]))", *argv],
+                              cwd=_root, capture_output=True, text=True, check=True)
+        out[label] = import_seconds(done.stderr)
+    return out
+
+
 # ---------------------------------------------------------------------------- compare
 _COMPARE = """
 import contextlib, io, resource, sys
@@ -276,18 +309,18 @@ print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 """
 
 
-def compare_memory(scenario_name: str, folder: Path) -> tuple[float, float, dict[str, int]]:
-    """Peak RSS [MB] and wall [s] of ``moving-slide compare`` in a fresh process, and the
-    size [bytes] of each recording it wrote."""
+def compare_memory(scenario_name: str, folder: Path) -> tuple[float, float, dict[str, int], float]:
+    """Peak RSS [MB] and wall [s] of ``moving-slide compare`` in a fresh process, the size
+    [bytes] of each recording it wrote and its import time [s] (``-X importtime``)."""
     folder.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-c", _COMPARE, scenario_name, str(folder)], cwd=_root,
-                          capture_output=True, text=True, check=True)
+    done = subprocess.run([sys.executable, "-X", "importtime", "-c", _COMPARE, scenario_name,
+                           str(folder)], cwd=_root, capture_output=True, text=True, check=True)
     wall = time.perf_counter() - start
     peak_mb = int(done.stdout.split()[-1]) / 1024           # ru_maxrss is in KiB on Linux
     sizes = {p.name.split("-seed")[0].removeprefix(f"{Path(scenario_name).stem}-"): p.stat().st_size
              for p in sorted(folder.glob("*.rrd"))}
-    return peak_mb, wall, sizes
+    return peak_mb, wall, sizes, import_seconds(done.stderr)
 
 
 # ---------------------------------------------------------------------------- all
@@ -323,7 +356,8 @@ def measure(scenario_name: str, budget: Budget) -> dict[str, object]:
         horizons = horizon_latencies(scenario, slide, recorded, budget.samples)
         synth = synthesis_timings(scenario, budget)
         norm_ms = anisotropic_norm_ms(scenario, budget.norms)
-        peak_mb, compare_s, sizes = compare_memory(scenario_name, folder / "compare")
+        imports = cli_imports(scenario_name, folder)
+        peak_mb, compare_s, sizes, imports["compare"] = compare_memory(scenario_name, folder / "compare")
     info["load_avg_end"] = os.getloadavg()[0]
     return {
         "scenario": scenario.name, "steps": recorded.steps, "machine": info, "budget": dataclasses.asdict(budget),
@@ -338,6 +372,7 @@ def measure(scenario_name: str, budget: Budget) -> dict[str, object]:
         "synthesis_model": synth["model"],
         "anisotropic_norm_ms": norm_ms,
         "peak_rss_mb": peak_mb, "compare_s": compare_s, "rrd_bytes": sizes,
+        "cli_import_s": imports,
         "total_s": time.perf_counter() - start,
     }
 
@@ -390,6 +425,8 @@ def table(r: dict) -> str:
     lines += [f"anisotropic norm, 6-state closed loop: {r['anisotropic_norm_ms']:.2f} ms",
               f"compare (subprocess): peak RSS {r['peak_rss_mb']:.0f} MB, {r['compare_s']:.1f} s; .rrd "
               + ", ".join(f"{name} {size / 1024:.0f} KiB" for name, size in r["rrd_bytes"].items()),
+              "CLI import time (fresh process, -X importtime): "
+              + ", ".join(f"{name} {s:.2f} s" for name, s in r["cli_import_s"].items()),
               "",
               "targets:"]
     lines += [f"  {'met ' if met else 'MISS'} {what:<48} {value:10.3f} <= {target:g}"

@@ -26,39 +26,46 @@ def test_every_method_is_a_static_controller_and_every_controller_a_section():
     assert set(METHODS) <= set(CONTROLLERS)
     sections = ControllerSettings()
     for name, registration in CONTROLLERS.items():
-        assert isinstance(sections.entry(name), registration.settings)
+        assert isinstance(sections.entry(name), registration.settings_type())
+        assert callable(registration.builder())
 
 
-# Run in a fresh interpreter: the registrations are read when the packages are imported.
-NEW_ONES = textwrap.dedent('''
-    import json, sys
+# A new controller: its module (the class and its builder) ...
+ZERO_MODULE = textwrap.dedent('''
     import numpy as np
-    from synthesis import registry as methods
-    # a new synthesis method: one line (here a second name for the H2 problem's module)
-    methods.METHODS["h2-again"] = methods.Method("synthesis.methods.h2", "the H2 problem again")
-    from controllers import registry
-    from controllers.static_feedback import StaticFeedback
-    from controllers.sections import StaticEntry
 
-    class Zero:  # a new controller: its module would hold this class and its builder
+    class Zero:
         name, horizon = "zero", 0
         def reset(self): pass
         def diagnostics(self): return {}
         def step(self, x, r): return np.zeros(4)
 
-    registry.CONTROLLERS["zero"] = registry.Registration(StaticEntry, lambda n, s, c: Zero(), "u = 0")
+    def build(name, settings, context):
+        return Zero()
+''')
+
+# ... and one registration line each, made before the packages read them (a fresh interpreter)
+NEW_ONES = textwrap.dedent('''
+    import json, sys
+    import numpy as np
+    from synthesis import registry as methods
+    methods.METHODS["h2-again"] = methods.Method("synthesis.methods.h2", "the H2 problem again")
+    from controllers import registry
+    registry.CONTROLLERS["zero"] = registry.Registration("controllers.sections:StaticEntry",
+                                                         "zero_controller:build", "u = 0")
     from scenarios.cli.main import build_parser
     from scenarios.definition.settings import load_scenario
     from scenarios.simulation.build import build_controller
     from robot import MovingSlide
     scenario = load_scenario(sys.argv[1])
-    run_help = build_parser()._subparsers._group_actions[0].choices["run"].format_help()
-    synth_help = build_parser()._subparsers._group_actions[0].choices["synth"].format_help()
+    commands = build_parser()._subparsers._group_actions[0].choices
     slide = MovingSlide(scenario.robot)
     gain = build_controller("h2-again", scenario, slide)
     h2 = build_controller("h2", scenario, slide)
-    print(json.dumps({"run_help": run_help, "synth_help": synth_help,
-                      "zero_a": scenario.controllers.zero.a, "h2_again_Qy": scenario.controllers.entry("h2-again").Qy,
+    print(json.dumps({"run_help": commands["run"].format_help(),
+                      "synth_help": commands["synth"].format_help(),
+                      "zero_a": scenario.controllers.zero.a,
+                      "h2_again_Qy": scenario.controllers.entry("h2-again").Qy,
                       "zero_type": type(build_controller("zero", scenario, slide)).__name__,
                       "same_gain": bool(np.array_equal(gain.Kx, h2.Kx)), "gain_name": gain.name}))
 ''')
@@ -70,8 +77,9 @@ def test_a_new_controller_and_method_are_one_registration_each(tmp_path):
                         + "\n[controllers.zero]\na = 0.5\n\n[controllers.h2-again]\nQy = 0.05\n")
     script = tmp_path / "new_ones.py"
     script.write_text(NEW_ONES)
+    (tmp_path / "zero_controller.py").write_text(ZERO_MODULE)
     env = {"MOVING_SLIDE_CACHE": str(tmp_path / "cache"), "OPENBLAS_NUM_THREADS": "1",
-           "PATH": "", "PYTHONPATH": str(ROOT)}
+           "PATH": "", "PYTHONPATH": f"{ROOT}:{tmp_path}"}
     done = subprocess.run([sys.executable, str(script), str(scenario)], capture_output=True,
                           text=True, env=env, timeout=300)
     assert done.returncode == 0, done.stderr
@@ -82,5 +90,4 @@ def test_a_new_controller_and_method_are_one_registration_each(tmp_path):
     assert out["zero_a"] == 0.5 and out["h2_again_Qy"] == 0.05           # its TOML section
     assert out["zero_type"] == "Zero"
     assert out["same_gain"] and out["gain_name"] == "h2-again"           # its own cache key
-    cached = sorted(p.name.split("-")[0] for p in (tmp_path / "cache").glob("*.json"))
-    assert len(list((tmp_path / "cache").glob("h2-again-*.json"))) == 1, cached
+    assert len(list((tmp_path / "cache").glob("h2-again-*.json"))) == 1

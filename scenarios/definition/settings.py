@@ -15,7 +15,7 @@ from pathlib import Path
 
 from controllers.registry import CONTROLLERS as REGISTERED
 from robot import SlideParameters
-from robot.plant import INTEGRATORS
+from robot.mjcf import MJCF_INTEGRATORS as INTEGRATORS
 from moving_slide.checks import check_finite_at_least, check_positive
 from scenarios.definition.disturbances import NoiseSettings
 from scenarios.definition.tables import did_you_mean, from_table
@@ -63,8 +63,9 @@ class TimingSettings:
 def _controller_settings() -> type:
     """``ControllerSettings``: one field per registered controller (``mpc-tuned`` as
     ``mpc_tuned``), typed by its settings section, defaulting to that section's defaults."""
-    fields = [(name.replace("-", "_"), entry.settings, field(default=entry.settings()))
-              for name, entry in REGISTERED.items()]
+    sections = {name: entry.settings_type() for name, entry in REGISTERED.items()}
+    fields = [(name.replace("-", "_"), section, field(default=section()))
+              for name, section in sections.items()]
 
     def entry(self, name: str):
         """The settings section of controller ``name``."""

@@ -22,7 +22,7 @@ from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.simulation.loop import simulate
 from scenarios.evaluation.metrics import run_metrics
 from scenarios.evaluation.outcome import RunOutcome
-from scenarios.output.recording import write_recording
+from scenarios.simulation.runlog import RunLog
 from scenarios.definition.reference import scenario_reference
 from moving_slide.errors import BadInput, StateError
 
@@ -44,6 +44,14 @@ def check_output_path(path: Path | None) -> None:
         probe.unlink()
     except OSError as error:
         raise BadInput(f"recording {str(path)!r}: folder is not writable ({error.strerror})") from None
+
+
+def write_recording(path: Path, log: RunLog, link_points: np.ndarray | None,
+                    reference_path: np.ndarray | None) -> Path:
+    """``scenarios.output.recording.write_recording``, imported on first use: a run without
+    a recording imports no Rerun."""
+    from scenarios.output.recording import write_recording as write
+    return write(path, log, link_points, reference_path)
 
 
 def _link_points(slide: MovingSlide, y: np.ndarray) -> np.ndarray | None:

@@ -47,4 +47,5 @@ class ScenarioContext:
 def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Controller:
     """Controller ``name`` with the scenario's settings for it."""
     registration = CONTROLLERS[check_controller_name(name)]
-    return registration.build(name, scenario.controllers.entry(name), ScenarioContext(scenario, slide))
+    build = registration.builder()
+    return build(name, scenario.controllers.entry(name), ScenarioContext(scenario, slide))

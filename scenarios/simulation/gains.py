@@ -23,7 +23,7 @@ from controllers.sections import StaticEntry
 from scenarios.definition.settings import Scenario
 from scenarios.definition.reference import scenario_reference
 from synthesis.plant import GeneralisedPlant
-from synthesis.statefbk import SynthesisResult, closed_loop, design
+from synthesis.result import SynthesisResult, closed_loop
 from synthesis.sysnorm import h2_norm
 
 CACHE_VERSION = 1
@@ -85,6 +85,12 @@ def _load(path: Path, plant: GeneralisedPlant, method: str, a: float) -> Synthes
         return result
     except (OSError, ValueError, KeyError, TypeError, np.linalg.LinAlgError):
         return None  # missing, unreadable or not verifiable: synthesise again
+
+
+def design(plant: GeneralisedPlant, method: str, a: float) -> SynthesisResult:
+    """``synthesis.statefbk.design``, imported on first use: a cached gain needs no cvxpy."""
+    from synthesis.statefbk import design as synthesise
+    return synthesise(plant, method, a)
 
 
 def cached_design(plant: GeneralisedPlant, method: str, a: float) -> SynthesisResult:

@@ -61,3 +61,17 @@ def test_quick_benchmark_json_has_every_number(tmp_path: Path) -> None:
     assert positive(r["peak_rss_mb"])
     assert set(r["rrd_bytes"]) == set(CONTROLLERS) and all(positive(b) for b in r["rrd_bytes"].values())
     assert r["machine"]["cores"] >= 1 and r["machine"]["numpy"]
+    assert set(r["cli_import_s"]) == {"--help", "model", "synth", "run", "compare"}
+    assert all(positive(s) for s in r["cli_import_s"].values())
+
+
+def test_import_seconds_sums_the_top_level_imports() -> None:
+    from benchmarks.run import import_seconds
+    report = "\n".join([
+        "import time: self [us] | cumulative | imported package",
+        "import time:       100 |        100 |     inner",
+        "import time:       200 |        300 |   middle",
+        "import time:        50 |        350 | top",
+        "a line of the command's own output",
+        "import time:        20 |         20 | other"])
+    assert import_seconds(report) == 370e-6

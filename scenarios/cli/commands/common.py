@@ -7,9 +7,12 @@ import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from scenarios.definition.settings import Scenario, load_scenario
 from moving_slide.errors import EXIT_DIVERGED, EXIT_INTERRUPTED, BadInput
+
+if TYPE_CHECKING:
+    from scenarios.definition.settings import Scenario
 
 DEFAULT_FOLDER = Path("recordings")
 
@@ -23,6 +26,7 @@ def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def scenario_and_seed(args: argparse.Namespace) -> tuple[Scenario, int]:
+    from scenarios.definition.settings import load_scenario   # here: --help needs no numpy
     scenario = load_scenario(args.scenario)
     seed = scenario.seed if args.seed is None else args.seed
     if seed < 0:

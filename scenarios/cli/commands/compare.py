@@ -6,16 +6,15 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from scenarios.evaluation.claims import evaluate
 from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, naming,
                                            say, scenario_and_seed, status_exit)
 from controllers.registry import CONTROLLERS
-from scenarios.definition.settings import load_scenario
-from scenarios.evaluation.outcome import RunOutcome
-from scenarios.running.experiment import check_output_path, compare
-from scenarios.output.report import claims_text, comparison_json, table
 from moving_slide.errors import BadInput
+
+if TYPE_CHECKING:
+    from scenarios.evaluation.outcome import RunOutcome
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -45,6 +44,11 @@ def _progress(total: int):
 
 
 def handle(args: argparse.Namespace) -> int:
+    # here, not at import: the runs need MuJoCo, Pinocchio and Rerun, --help none of them
+    from scenarios.definition.settings import load_scenario
+    from scenarios.evaluation.claims import evaluate
+    from scenarios.output.report import claims_text, comparison_json, table
+    from scenarios.running.experiment import check_output_path, compare
     scenario, seed = scenario_and_seed(args)
     folder = args.out
     if folder is None:

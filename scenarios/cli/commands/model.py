@@ -8,13 +8,16 @@ import dataclasses
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from robot import MovingSlide, averaged_model
-from scenarios.definition.trajectory import STrajectory
 from synthesis.plant import PAPER_A, PAPER_B
 from moving_slide.errors import BadInput
+
+if TYPE_CHECKING:
+    from robot.slide import MovingSlide
+    from scenarios.definition.trajectory import STrajectory
 
 PAPER_TS = 0.01                       # sampling period of eqs. (39)-(40)
 COUPLING = ((2, 3), (2, 4), (5, 3), (5, 4))   # psi-row velocity couplings of A
@@ -32,6 +35,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from robot.slide import MovingSlide   # here, not at import: Pinocchio
+    from scenarios.definition.trajectory import STrajectory
     slide = MovingSlide()
     if args.mjcf is not None:
         try:
@@ -48,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
 
 def compare_with_paper(slide: MovingSlide, trajectory: STrajectory) -> dict:
     """Averaged A, B along the S at the paper's Ts, the paper's matrices and their differences."""
+    from robot.averaged import averaged_model
     ref = trajectory.sample(PAPER_TS)
     a, b = averaged_model(slide, ref.y, ref.yd, PAPER_TS)
     return {

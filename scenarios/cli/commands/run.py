@@ -6,12 +6,9 @@ import argparse
 import json
 from pathlib import Path
 
-from scenarios.simulation.build import check_controller_name
 from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, naming,
                                            say, scenario_and_seed, status_exit)
 from controllers.registry import CONTROLLERS
-from scenarios.running.experiment import check_output_path, recording_path, run_one
-from scenarios.output.report import outcome_json, table
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -26,6 +23,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def handle(args: argparse.Namespace) -> int:
+    # here, not at import: the run needs MuJoCo, Pinocchio and Rerun, --help none of them
+    from scenarios.output.report import outcome_json, table
+    from scenarios.running.experiment import check_output_path, recording_path, run_one
+    from scenarios.simulation.build import check_controller_name
     name = check_controller_name(args.controller)
     scenario, seed = scenario_and_seed(args)
     out = args.out

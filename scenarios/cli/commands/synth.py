@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import TYPE_CHECKING
 
 from synthesis.plant import GeneralisedPlant, paper_plant
 from synthesis.registry import METHODS
-from synthesis.statefbk import SynthesisResult, design
-from synthesis.sweep import sweep
 from moving_slide.errors import BadInput
+
+if TYPE_CHECKING:
+    from synthesis.result import SynthesisResult
 
 PLANTS = ["paper", "model"]
 
@@ -73,6 +75,8 @@ def _summary(result: SynthesisResult) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from synthesis.statefbk import design   # here, not at import: cvxpy, which --help needs not
+    from synthesis.sweep import sweep
     plant = plant_from_args(args)
     if args.sweep_a is not None:
         result = sweep(plant, args.sweep_a)

@@ -1,0 +1,57 @@
+"""How each registered controller is built from its settings section and what the scenario
+supplies (a ``BuildContext``): the builders that :mod:`controllers.registry` names."""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from controllers.base import Controller
+from controllers.mpc import MPC, Linearise
+from controllers.sections import MPCEntry, StaticEntry, TunedMPCEntry
+from controllers.static_feedback import StaticFeedback
+from controllers.tuned_mpc import TunedMPC, measurement_noise_error_std
+
+
+class Gain(Protocol):
+    Kx: np.ndarray
+    Kr: np.ndarray
+
+
+class BuildContext(Protocol):
+    """What building a controller needs from the scenario it runs in."""
+
+    Ts: float
+    measurement_std: float
+
+    def linearise(self) -> Linearise:
+        """(y, y') -> (A_k, B_k) of eqs. 37-38 at Ts."""
+        ...
+
+    def averaged_model(self) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B) averaged along the scenario's trajectory (eqs. 39-40)."""
+        ...
+
+    def static_gain(self, method: str, settings: StaticEntry) -> Gain:
+        """The gain of a synthesis method with these settings (eqs. 23-35)."""
+        ...
+
+
+def mpc(name: str, settings: MPCEntry, context: BuildContext) -> Controller:
+    return MPC(settings.settings(context.Ts), context.linearise(), name=name)
+
+
+def tuned_mpc(name: str, settings: TunedMPCEntry, context: BuildContext) -> Controller:
+    nominal = settings.nominal_error_std
+    if nominal == 0.0:
+        # ERRATA 11: the nominal measurement noise gives the identical-settings weight
+        A, _ = context.averaged_model()
+        nominal = measurement_noise_error_std(context.measurement_std, A)
+    return TunedMPC(settings.tuned_settings(context.Ts, nominal), context.linearise(), name=name)
+
+
+def static(name: str, settings: StaticEntry, context: BuildContext) -> Controller:
+    """The static gain of synthesis method ``name`` (eq. 5)."""
+    gain = context.static_gain(name, settings)
+    return StaticFeedback(name, gain.Kx, gain.Kr)
