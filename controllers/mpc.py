@@ -172,7 +172,33 @@ def _check_model(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 class MPC:
-    """Predictive controller re-linearised at the measured state every step (eqs. 15-19, 37-38)."""
+    """Predictive controller re-linearised at the measured state every step (eqs. 15-19, 37-38).
+
+    Parameters
+    ----------
+    settings : MPCSettings
+        Horizon Np, square-root weights Q_y, Q_u, reference preview (ERRATA 10), Ts.
+    linearise : callable
+        ``(y, y') -> (A_k, B_k)``, the discrete model (6, 6), (6, 4) at the current state,
+        e.g. ``lambda y, yd: slide.discrete_model(y, yd, Ts)``.
+    name : str
+        Shown in logs and tables.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from robot import MovingSlide
+    >>> slide = MovingSlide()
+    >>> mpc = MPC(MPCSettings(horizon=10, preview=True),
+    ...           lambda y, yd: slide.discrete_model(y, yd, 0.01))
+    >>> r = np.tile([0.001, 0.0, 0.0], (mpc.horizon + 1, 1))   # hold 1 mm to the right
+    >>> u = mpc.step(np.zeros(6), r)                          # x = (y, y') measured
+    >>> u.shape
+    (4,)
+    >>> A, B = slide.discrete_model(np.zeros(3), np.zeros(3), 0.01)
+    >>> bool((B @ u)[3] > 0)                                  # it pushes towards +x
+    True
+    """
 
     def __init__(self, settings: MPCSettings, linearise: Linearise, name: str = "MPC") -> None:
         self.settings = settings

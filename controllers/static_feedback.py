@@ -17,7 +17,27 @@ def _gain(field: str, value: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 
 
 class StaticFeedback:
-    """Fixed-gain law of eq. 5; uses only the current reference r_k."""
+    """Fixed-gain law of eq. 5; uses only the current reference r_k.
+
+    Parameters
+    ----------
+    name : str
+    Kx : array (4, 6)
+        State gain.
+    Kr : array (4, 3)
+        Reference gain, e.g. ``plant.tracking_gain(Kx)`` = -Kx E (ERRATA 6).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from synthesis.plant import paper_plant
+    >>> from synthesis.statefbk import design
+    >>> gain = design(paper_plant(), "h2")
+    >>> law = StaticFeedback("h2", gain.Kx, gain.Kr)
+    >>> x = np.r_[0.001, 0.0, 0.0, 0.0, 0.0, 0.0]
+    >>> bool(np.allclose(law.step(x, np.array([[0.001, 0.0, 0.0]])), 0.0))  # at the reference
+    True
+    """
 
     horizon = 0
 

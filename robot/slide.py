@@ -41,6 +41,27 @@ class MovingSlide:
     the same geometry, the masses of the simulated robot (scaled, payload folded into the
     platform). Its ``mjcf`` is then the simulated robot's. Damping and friction are not in
     f, g (eq. 36); the sensing keys are :mod:`robot.sensing`'s.
+
+    Parameters
+    ----------
+    params : SlideParameters, optional
+        Geometry and inertia; default the paper-calibrated set.
+    differences : PlantDifferences, optional
+        What the simulated robot has and the model does not; default none.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> slide = MovingSlide()
+    >>> y, yd = np.array([0.01, 0.0, 0.0]), np.zeros(3)
+    >>> f, g = slide.dynamics(y, yd)                  # y'' = f(y, y') + g(y) u (eq. 36)
+    >>> g.shape
+    (3, 4)
+    >>> A, B = slide.discrete_model(y, yd, Ts=0.01)   # eqs. 37-38
+    >>> A.shape, B.shape
+    ((6, 6), (6, 4))
+    >>> 0.2 < float(slide.singularity_margin(y)) <= 1.0
+    True
     """
 
     def __init__(self, params: SlideParameters | None = None,

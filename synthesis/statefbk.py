@@ -136,7 +136,47 @@ def _check_a(a: float) -> float:
 
 
 def design(plant: GeneralisedPlant, method: str, a: float = 0.25) -> SynthesisResult:
-    """Solve one method's problem, map the gain back, verify it (see module docstring)."""
+    """State-feedback gain of one synthesis method on a generalised plant (eqs. 23-35).
+
+    Solves the method's convex problem on the scaled regulation plant (ERRATA 7), maps the
+    gain back, verifies that gamma equals the closed loop's own norm by the independent
+    analysis of :mod:`synthesis.sysnorm`, and sets Kr = F - Kx E (ERRATA 6).
+
+    Parameters
+    ----------
+    plant : GeneralisedPlant
+        e.g. ``paper_plant(qy, qu)`` (eqs. 39-41) or a scenario's averaged model
+        (``scenarios.simulation.gains.model_plant``).
+    method : str
+        A registered method (``synthesis.registry.METHODS``): "h2", "hinf", "anisotropic".
+    a : float
+        Mean anisotropy level >= 0: the design level of "anisotropic", the level at which
+        the other methods' anisotropic norm is reported.
+
+    Returns
+    -------
+    SynthesisResult
+        ``Kx`` (m_u, n_x), ``Kr`` (m_u, m_y), ``gamma``, solver status and iterations, and
+        the closed loop's ``norms`` ("h2", "hinf", "anisotropic" at ``a``).
+
+    Raises
+    ------
+    BadInput
+        An unknown method or a bad level ``a``.
+    SynthesisError
+        Infeasible, not solved to optimality, or the gain failed the independent check.
+
+    Examples
+    --------
+    >>> from synthesis.plant import paper_plant
+    >>> result = design(paper_plant(qy=0.05, qu=1e-4), "anisotropic", a=0.25)
+    >>> result.Kx.shape, result.Kr.shape
+    ((4, 6), (4, 3))
+    >>> abs(result.gamma - result.norms["anisotropic"]) <= 1e-5 * result.gamma   # verified
+    True
+    >>> result.norms["h2"] < design(paper_plant(qy=0.05, qu=1e-4), "hinf").norms["h2"]
+    True
+    """
     a = _check_a(a)
     spec = method_module(method)
     start = time.perf_counter()

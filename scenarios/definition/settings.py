@@ -179,7 +179,36 @@ def scenario_path(name_or_path: str) -> Path:
 
 
 def load_scenario(name_or_path: str) -> Scenario:
-    """Load and validate a scenario by shipped name or path."""
+    """Load and validate a scenario by shipped name or path.
+
+    Parameters
+    ----------
+    name_or_path : str
+        A shipped scenario ("paper-identical", "paper-best") or the path of a ``.toml`` file
+        (copy a shipped one from ``scenarios/definition/data/`` and edit it).
+
+    Returns
+    -------
+    Scenario
+        Frozen; ``dataclasses.replace`` gives a changed copy (validated again).
+
+    Raises
+    ------
+    BadInput
+        A file that does not parse, or any field outside its allowed range (the message
+        names the file, the field, the value and the range).
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> scenario = load_scenario("paper-identical")
+    >>> scenario.timing.Ts, scenario.controllers.mpc.horizon, scenario.controllers.h2.Qy
+    (0.01, 10, 0.05)
+    >>> pushed = dataclasses.replace(scenario, name="pushed",
+    ...                              noise=dataclasses.replace(scenario.noise, process_std=0.01))
+    >>> pushed.noise.process_std, pushed.noise.measurement_std
+    (0.01, 5e-05)
+    """
     path = scenario_path(name_or_path)
     try:
         table = tomllib.loads(path.read_text(encoding="utf-8"))

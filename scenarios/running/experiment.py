@@ -23,6 +23,7 @@ from scenarios.simulation.loop import simulate
 from scenarios.evaluation.metrics import run_metrics
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.simulation.runlog import RunLog
+from controllers.base import Controller
 from scenarios.definition.reference import scenario_reference
 from moving_slide.errors import BadInput, StateError
 
@@ -86,10 +87,54 @@ def _sigint_deferred() -> Iterator[list[int]]:
         signal.signal(signal.SIGINT, previous)
 
 
-def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) -> RunOutcome:
-    """Simulate ``controller`` on ``scenario`` with ``seed``; record to ``out`` if given (its
-    folder is created; ValueError before any work if it cannot be written)."""
-    check_controller_name(controller)
+def run_one(scenario: Scenario, controller: str | Controller, seed: int,
+            out: Path | None = None) -> RunOutcome:
+    """Simulate one controller on a scenario against MuJoCo, measure the run, record it.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        What to run: trajectory, noise, timing, robot, limits and the controllers' settings.
+    controller : str or Controller
+        A registered name (``controllers.registry.CONTROLLERS``), built with the scenario's
+        settings for it, or an object of your own that follows the
+        ``controllers.base.Controller`` protocol (``name``, ``horizon``, ``reset()``,
+        ``step(x, r)``, ``diagnostics()``).
+    seed : int
+        Seed of the noise: the same seed draws the same noise whatever the controller.
+    out : Path, optional
+        The ``.rrd`` recording to write (its folder is created); ``None``: no recording,
+        and Rerun is not imported.
+
+    Returns
+    -------
+    RunOutcome
+        ``controller`` (the name), ``metrics`` (``RunMetrics``), ``recording`` (the path or
+        ``None``) and ``log`` (the ``RunLog``: every step completed; ``log.status`` says
+        "completed", "diverged at t = ...: why" or "interrupted").
+
+    Raises
+    ------
+    BadInput
+        An unknown controller name, or ``out`` cannot be written (before any work).
+    SynthesisError
+        A static gain could not be synthesised.
+
+    Examples
+    --------
+    >>> from scenarios.definition.disturbances import NoiseSettings
+    >>> from scenarios.definition.settings import Scenario
+    >>> from scenarios.definition.trajectory import STrajectory
+    >>> short = Scenario(name="short", trajectory=STrajectory(rest=0.1, motion=1.0, ramp=0.25),
+    ...                  noise=NoiseSettings(windows=((0.5, 0.7),)))
+    >>> outcome = run_one(short, "mpc", seed=1)
+    >>> outcome.log.status, outcome.log.steps
+    ('completed', 121)
+    >>> 0.0 < outcome.metrics.rms_position_error < short.limits.max_position_error   # [m]
+    True
+    """
+    if isinstance(controller, str):
+        check_controller_name(controller)
     if out is not None:
         folder = Path(out).parent
         try:
@@ -101,13 +146,14 @@ def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) ->
         check_output_path(Path(out))
     slide = MovingSlide(scenario.robot)
     reference = scenario_reference(scenario)
-    log = simulate(scenario, build_controller(controller, scenario, slide), seed, slide, reference)
+    law = build_controller(controller, scenario, slide) if isinstance(controller, str) else controller
+    log = simulate(scenario, law, seed, slide, reference)
     recording, pending = None, []
     if out is not None:
         with _sigint_deferred() as pending:
             write_recording(out, log, _link_points(slide, log.y), reference.path)
         recording = str(out)
-    outcome = RunOutcome(controller=controller, metrics=run_metrics(log), recording=recording, log=log)
+    outcome = RunOutcome(controller=law.name, metrics=run_metrics(log), recording=recording, log=log)
     if pending and log.status != "interrupted":
         raise InterruptedAfterRun(outcome)
     return outcome
@@ -117,12 +163,43 @@ def recording_path(folder: Path | None, scenario: Scenario, controller: str, see
     return None if folder is None else folder / f"{scenario.name}-{controller}-seed{seed}.rrd"
 
 
-def compare(scenario: Scenario, seed: int, folder: Path | None,
+def compare(scenario: Scenario, seed: int, folder: Path | None = None,
             controllers: tuple[str, ...] = CONTROLLERS, progress=None) -> dict[str, RunOutcome]:
-    """All controllers on the same scenario and seed (hence the same noise), one after another.
+    """Several controllers on the same scenario and seed (hence the same noise), one after
+    another, each as :func:`run_one`.
 
-    Stops after the first interrupted run; ``progress(name, outcome)`` is called after each
-    (also for a run whose recording was being written when Ctrl-C came: then it re-raises).
+    Parameters
+    ----------
+    scenario : Scenario
+    seed : int
+        Seed of the noise, the same for every controller.
+    folder : Path, optional
+        Where to write one ``SCENARIO-CONTROLLER-seedN.rrd`` per run; ``None``: no recordings.
+    controllers : tuple of str
+        Registered names; default every registered controller, in registry order.
+    progress : callable, optional
+        ``progress(name, outcome)`` after each run (also for a run whose recording was being
+        written when Ctrl-C came: then it re-raises).
+
+    Returns
+    -------
+    dict of str to RunOutcome
+        In run order; it stops after the first interrupted run. The paper's claims are
+        ``scenarios.evaluation.claims.evaluate`` of the outcomes' metrics and logs.
+
+    Examples
+    --------
+    >>> from scenarios.definition.disturbances import NoiseSettings
+    >>> from scenarios.definition.settings import Scenario
+    >>> from scenarios.definition.trajectory import STrajectory
+    >>> short = Scenario(name="short", trajectory=STrajectory(rest=0.1, motion=1.0, ramp=0.25),
+    ...                  noise=NoiseSettings(windows=((0.5, 0.7),)))
+    >>> outcomes = compare(short, seed=1, controllers=("mpc", "h2"))
+    >>> {name: o.log.status for name, o in outcomes.items()}
+    {'mpc': 'completed', 'h2': 'completed'}
+    >>> bool(outcomes["mpc"].log.measured[0, 0] - outcomes["mpc"].log.y[0, 0]
+    ...      == outcomes["h2"].log.measured[0, 0] - outcomes["h2"].log.y[0, 0])   # same noise
+    True
     """
     outcomes: dict[str, RunOutcome] = {}
     for name in controllers:

@@ -1,4 +1,5 @@
-"""Shared fixtures: the paper scenarios' comparisons, run once per test session."""
+"""Shared fixtures: the paper scenarios' comparisons, run once per test session (the gain
+cache is the suite's private one, tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -6,15 +7,6 @@ import pytest
 
 from scenarios.definition.settings import load_scenario
 from scenarios.running.experiment import compare
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _private_gain_cache(tmp_path_factory):
-    """Tests synthesise into their own cache, never the user's."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("MOVING_SLIDE_CACHE", str(tmp_path_factory.mktemp("gain-cache")))
-    yield
-    mp.undo()
 
 
 @pytest.fixture(scope="session")

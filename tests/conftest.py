@@ -1,4 +1,5 @@
-"""Reliability tests synthesise into their own gain cache, never the user's."""
+"""Fixtures of the whole suite: every test synthesises into a private gain cache, never the
+user's (the one place this is set; tests that need an empty or no cache set their own)."""
 
 from __future__ import annotations
 
