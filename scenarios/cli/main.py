@@ -4,8 +4,9 @@ Each module in :mod:`scenarios.cli.commands` exposes ``register(subparsers)``, w
 subparser and sets ``handler`` to a function ``(args) -> int``. The errors of
 :mod:`moving_slide.errors` are printed here as one line, without a traceback, and exit with
 their code: 2 bad input, 3 a state no model can take (a run that diverges returns 3 too),
-4 a synthesis without a verified gain; an ``OSError`` exits 1, Ctrl-C 130. Any other
-exception is a bug and stays a traceback.
+4 a synthesis without a verified gain; an ``OSError`` or a package of this project
+shadowed by another distribution's (``moving_slide.installation``) exits 1, Ctrl-C 130. Any
+other exception is a bug and stays a traceback.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from moving_slide.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MovingSlideError
+from moving_slide.installation import check_packages
 
 
 class _Parser(argparse.ArgumentParser):
@@ -40,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     try:
+        check_packages()   # before anything imports robot, controllers or synthesis
         args = build_parser().parse_args(argv)
         return int(args.handler(args))
     except MovingSlideError as error:
