@@ -30,6 +30,7 @@ from scipy.linalg import lapack
 
 from controllers.base import NU, NX, NY, check_step_inputs
 from robot.kinematics import all_finite
+from moving_slide.checks import square_root_weight
 from moving_slide.errors import BadInput, SingularMatrixError, StateError
 
 Linearise = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -39,26 +40,11 @@ Weight = Union[float, tuple[tuple[float, ...], ...]]
 """A square-root weight of eq. 9: q (meaning q I) or a symmetric positive-definite matrix."""
 
 
-def square_root_weight(field: str, value: object, size: int) -> Weight:
-    """Validate a square-root weight: a finite q > 0 or a symmetric positive-definite (size, size)."""
-    allowed = f"must be a finite scalar > 0 or a symmetric positive-definite ({size}, {size}) matrix"
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise BadInput(f"{field} = {value!r}: {allowed}") from None
-    if arr.ndim == 0:
-        q = float(arr)
-        if not (math.isfinite(q) and q > 0.0):
-            raise BadInput(f"{field} = {value!r}: {allowed}")
-        return q
-    if (
-        arr.shape != (size, size)
-        or not np.isfinite(arr).all()
-        or not np.allclose(arr, arr.T, rtol=1e-12, atol=0.0)
-        or np.linalg.eigvalsh(arr).min() <= 0.0
-    ):
-        raise BadInput(f"{field} = {arr.tolist()!r}: {allowed}")
-    return tuple(tuple(float(v) for v in row) for row in arr)
+def _weight(field: str, value: object, size: int) -> Weight:
+    """The square-root weight rule shared with synthesis (moving_slide.checks), stored
+    hashable: a float, or the matrix as a tuple of rows."""
+    weight = square_root_weight(field, value, size)
+    return weight if isinstance(weight, float) else tuple(tuple(float(v) for v in row) for row in weight)
 
 
 @dataclass(frozen=True)
@@ -83,8 +69,8 @@ class MPCSettings:
         object.__setattr__(self, "Ts", float(self.Ts))
         object.__setattr__(self, "horizon", int(self.horizon))
         object.__setattr__(self, "preview", bool(self.preview))
-        object.__setattr__(self, "Qy", square_root_weight("MPCSettings.Qy", self.Qy, NY))
-        object.__setattr__(self, "Qu", square_root_weight("MPCSettings.Qu", self.Qu, NU))
+        object.__setattr__(self, "Qy", _weight(f"{type(self).__name__}.Qy", self.Qy, NY))
+        object.__setattr__(self, "Qu", _weight(f"{type(self).__name__}.Qu", self.Qu, NU))
 
 
 def predictions(A: np.ndarray, B: np.ndarray, X: np.ndarray, horizon: int) -> tuple[np.ndarray, np.ndarray]:

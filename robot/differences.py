@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot.parameters import LinkInertia, SlideParameters, _require
+from moving_slide.checks import check_range
+from robot.parameters import LinkInertia, SlideParameters
 from moving_slide.errors import BadInput
 
 RANDOMISABLE = ("payload_mass", "payload_inertia", "mass_scale", "joint_damping", "joint_friction",
@@ -61,23 +62,23 @@ class PlantDifferences:
     randomise: Mapping[str, float] | tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
-        _require("payload_mass", self.payload_mass, -100.0, 100.0)
-        _require("payload_inertia", self.payload_inertia, -1.0, 1.0)
+        check_range("payload_mass", self.payload_mass, -100.0, 100.0)
+        check_range("payload_inertia", self.payload_inertia, -1.0, 1.0)
         offset = tuple(self.payload_offset)
         if len(offset) != 2:
             raise BadInput(f"payload_offset = {self.payload_offset!r}: must be [x, y] (2 values) in m")
         for name, value in zip(("payload_offset[0]", "payload_offset[1]"), offset):
-            _require(name, value, -0.5, 0.5)
+            check_range(name, value, -0.5, 0.5)
         object.__setattr__(self, "payload_offset", tuple(float(v) for v in offset))
-        _require("mass_scale", self.mass_scale, 0.0, 10.0, open_low=True)
+        check_range("mass_scale", self.mass_scale, 0.0, 10.0, open_low=True)
         for name in ("joint_damping", "joint_friction", "passive_damping"):
-            _require(name, getattr(self, name), 0.0, 100.0)
+            check_range(name, getattr(self, name), 0.0, 100.0)
         if isinstance(self.sensor_delay, bool) or not isinstance(self.sensor_delay, (int, np.integer)):
             raise BadInput(f"sensor_delay = {self.sensor_delay!r}: must be a whole number of control "  # noqa: TRY004
                              f"periods in [0, 100]")
-        _require("sensor_delay", self.sensor_delay, 0, 100)
+        check_range("sensor_delay", self.sensor_delay, 0, 100)
         if self.encoder_resolution is not None:
-            _require("encoder_resolution", self.encoder_resolution, 0.0, 0.1, open_low=True)
+            check_range("encoder_resolution", self.encoder_resolution, 0.0, 0.1, open_low=True)
         try:
             table = dict(self.randomise)
         except (TypeError, ValueError):
@@ -87,7 +88,7 @@ class PlantDifferences:
                 raise BadInput(f"randomise.{key} = {spread!r}: must be a number in [0.0, 1.0)")  # noqa: TRY004
             if key not in RANDOMISABLE:
                 raise BadInput(f"randomise key {key!r}: must be one of {list(RANDOMISABLE)}")
-            _require(f"randomise.{key}", spread, 0.0, 1.0, open_high=True)
+            check_range(f"randomise.{key}", spread, 0.0, 1.0, open_high=True)
         # stored as sorted (key, spread) pairs: hashable, picklable (runs go to worker processes)
         object.__setattr__(self, "randomise", tuple(sorted((k, float(v)) for k, v in table.items())))
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from moving_slide.checks import check_range
 from moving_slide.errors import BadInput
 
 N_CHAINS = 4
@@ -55,9 +56,9 @@ class SlideParameters:
     def __post_init__(self) -> None:
         for name in ("crank_length", "distal_length", "pin_radius", "crank_mass",
                      "distal_mass", "platform_mass", "platform_inertia"):
-            _require(name, getattr(self, name), 0.0, math.inf, open_low=True)
-        _require("rotor_inertia", self.rotor_inertia, 0.0, math.inf)
-        _require("min_margin", self.min_margin, 0.0, 1.0, open_low=True, open_high=True)
+            check_range(name, getattr(self, name), 0.0, math.inf, open_low=True)
+        check_range("rotor_inertia", self.rotor_inertia, 0.0, math.inf)
+        check_range("min_margin", self.min_margin, 0.0, 1.0, open_low=True, open_high=True)
         for name in ("pin_angle_deg", "base_x", "base_y"):
             if not math.isfinite(getattr(self, name)):
                 raise BadInput(f"{name} = {getattr(self, name)!r}: must be finite")
@@ -97,13 +98,3 @@ class SlideParameters:
 def _quarter_turn(i: int) -> tuple[float, float]:
     a = math.pi / 2 * i
     return (round(math.cos(a)), round(math.sin(a)))
-
-
-def _require(name: str, value: float, low: float, high: float,
-             open_low: bool = False, open_high: bool = False) -> None:
-    """Raise ValueError naming the field, its value and the allowed range."""
-    ok = math.isfinite(value) and (value > low if open_low else value >= low) and (
-        value < high if open_high or high == math.inf else value <= high)
-    if not ok:
-        left, right = "(" if open_low else "[", ")" if open_high or high == math.inf else "]"
-        raise BadInput(f"{name} = {value!r}: must lie in {left}{low}, {high}{right}")

@@ -17,6 +17,7 @@ from robot.kinematics import CRANKS, as_array
 from robot.mjcf import MJCF_INTEGRATORS, check_torque_limit
 from robot.parameters import N_CHAINS
 from robot.slide import MovingSlide
+from moving_slide.checks import whole_multiple
 from moving_slide.errors import BadInput
 
 INTEGRATORS = {name: getattr(mujoco.mjtIntegrator, f"mjINT_{spelling.upper()}")
@@ -69,10 +70,7 @@ class MujocoPlant:
                 and not math.isnan(torque_rate_limit)):
             raise BadInput(f"torque_rate_limit = {torque_rate_limit!r}: must lie in (0, inf] N m/s")
         self.torque_rate_limit = float(torque_rate_limit)
-        substeps = control_period / timestep
-        if not (math.isfinite(substeps) and substeps >= 1 and abs(substeps - round(substeps)) < 1e-9):
-            raise BadInput(f"control_period = {control_period!r} s must be a positive whole multiple "
-                             f"of timestep = {timestep!r} s")
+        substeps = whole_multiple("control_period", control_period, "timestep", timestep)
         self.slide = slide
         self.control_period = control_period
         self.nstep = int(round(substeps))

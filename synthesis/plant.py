@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from moving_slide.checks import square_root_weight
 from moving_slide.errors import BadInput
 
 __all__ = ["GeneralisedPlant", "paper_plant", "PAPER_A", "PAPER_B"]
@@ -32,21 +33,12 @@ def _matrix(name: str, value: object, shape: tuple[int, int] | None = None) -> n
 
 
 def _weight(name: str, value: object, size: int) -> np.ndarray:
-    """A weight: scalar > 0 (times I_size) or symmetric positive definite (size x size) matrix."""
-    if np.isscalar(value) or np.ndim(value) == 0:
-        scalar = float(value)  # type: ignore[arg-type]
-        if not np.isfinite(scalar) or scalar <= 0.0:
-            raise BadInput(f"{name}: must be finite and > 0, got {value}")
-        weight = scalar * np.eye(size)
+    """A square-root weight (the rule of moving_slide.checks, shared with the controllers) as
+    a read-only matrix: scalar q -> q I_size."""
+    weight = square_root_weight(name, value, size)
+    if isinstance(weight, float):
+        weight = weight * np.eye(size)
         weight.setflags(write=False)
-        return weight
-    weight = _matrix(name, value, (size, size))
-    if not np.allclose(weight, weight.T, rtol=1e-12, atol=0.0):
-        raise BadInput(f"{name}: matrix weight must be symmetric")
-    smallest = float(np.linalg.eigvalsh(weight).min())
-    if smallest <= 0.0:
-        raise BadInput(f"{name}: matrix weight must be positive definite (min eigenvalue "
-                         f"{smallest:.3g} must be > 0)")
     return weight
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 from controllers.registry import CONTROLLERS as REGISTERED
 from robot import SlideParameters
 from robot.mjcf import MJCF_INTEGRATORS as INTEGRATORS
-from moving_slide.checks import check_finite_at_least, check_positive
+from moving_slide.checks import check_finite_at_least, check_positive, whole_multiple
 from scenarios.definition.disturbances import NoiseSettings
 from scenarios.definition.tables import did_you_mean, from_table
 from scenarios.definition.trajectory import STrajectory
@@ -48,16 +48,11 @@ class TimingSettings:
         if self.integrator not in INTEGRATORS:
             raise BadInput(f"integrator: must be one of {', '.join(sorted(INTEGRATORS))}, "
                              f"got {self.integrator!r}")
-        ratio = self.Ts / self.physics_step
-        if ratio < 1.0 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-            raise BadInput(
-                f"Ts = {self.Ts!r}: must be a whole multiple (>= 1) of physics_step = "
-                f"{self.physics_step!r} s, got {ratio:.6g} physics steps per control period"
-            )
+        whole_multiple("Ts", self.Ts, "physics_step", self.physics_step)
 
     @property
     def substeps(self) -> int:
-        return int(round(self.Ts / self.physics_step))
+        return whole_multiple("Ts", self.Ts, "physics_step", self.physics_step)
 
 
 def _controller_settings() -> type:

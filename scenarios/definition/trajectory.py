@@ -22,6 +22,7 @@ import numpy as np
 
 from robot.kinematics import Kinematics
 from robot.parameters import SlideParameters
+from moving_slide.checks import check_range
 from moving_slide.errors import BadInput, StateError
 
 
@@ -71,7 +72,7 @@ class STrajectory:
 
     def __post_init__(self) -> None:
         for name in ("radius", "line_length", "motion", "ramp"):
-            _positive(name, getattr(self, name))
+            check_range(name, getattr(self, name), 0, open_low=True)
         if not (math.isfinite(self.rest) and self.rest >= 0.0):
             raise BadInput(f"rest = {self.rest!r}: must lie in [0, inf) s")
         if not self.ramp <= self.motion / 2:
@@ -178,8 +179,3 @@ class STrajectory:
                 k = int(np.argmin(margin))
                 raise BadInput(f"S trajectory segment '{seg.label}' passes {np.round(p[k], 4)} "
                                  f"with singularity margin {margin[k]:.3f}, allowed >= {params.min_margin}")
-
-
-def _positive(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value > 0.0):
-        raise BadInput(f"{name} = {value!r}: must lie in (0, inf)")

@@ -145,7 +145,7 @@ def test_bad_plant_input_is_rejected(slide, plant):
         plant.reset(np.zeros(3), np.zeros(2))
     with pytest.raises(ValueError, match="out of reach"):
         plant.reset(np.array([0.4, 0.0, 0.0]), np.zeros(3))
-    with pytest.raises(ValueError, match=r"control_period = 0.0105 s must be a positive whole multiple"):
+    with pytest.raises(ValueError, match=r"control_period = 0.0105: must be a whole multiple \(>= 1\) of timestep"):
         MujocoPlant(slide, control_period=0.0105)
 
 

@@ -60,8 +60,8 @@ def test_sweep_json_and_table(capsys: pytest.CaptureFixture[str]) -> None:
 @pytest.mark.parametrize(("argv", "message"), [
     (["synth", "--a", "-1"], "a: mean anisotropy level must be finite and >= 0"),
     (["synth", "--a", "nan"], "a: mean anisotropy level must be finite and >= 0"),
-    (["synth", "--qy", "0"], "Qy: must be finite and > 0"),
-    (["synth", "--qu=-1e-4"], "Qu: must be finite and > 0"),
+    (["synth", "--qy", "0"], "Qy = 0.0: must be a finite scalar > 0"),
+    (["synth", "--qu=-1e-4"], "Qu = -0.0001: must be a finite scalar > 0"),
     (["synth", "--sweep-a", ","], "levels: need at least one"),
 ])
 def test_bad_input_is_a_value_error(argv: list[str], message: str,

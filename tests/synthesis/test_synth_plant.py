@@ -48,11 +48,12 @@ def test_matrix_weights_and_user_matrices() -> None:
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
-    ({"Qy": 0.0}, "Qy: must be finite and > 0, got 0.0"),
-    ({"Qu": -1e-4}, "Qu: must be finite and > 0"),
-    ({"Qy": math.nan}, "Qy: must be finite and > 0"),
-    ({"Qu": np.diag([1.0, 1.0, 1.0, -1.0])}, "Qu: matrix weight must be positive definite"),
-    ({"Qy": np.ones((2, 2))}, r"Qy: shape must be \(3, 3\)"),
+    # the square-root weight rule the controllers share (moving_slide.checks)
+    ({"Qy": 0.0}, r"Qy = 0.0: must be a finite scalar > 0 or a symmetric positive-definite \(3, 3\)"),
+    ({"Qu": -1e-4}, "Qu = -0.0001: must be a finite scalar > 0"),
+    ({"Qy": math.nan}, "Qy = nan: must be a finite scalar > 0"),
+    ({"Qu": np.diag([1.0, 1.0, 1.0, -1.0])}, r"Qu = .*symmetric positive-definite \(4, 4\) matrix"),
+    ({"Qy": np.ones((2, 2))}, r"Qy = \[\[1.0, 1.0\], \[1.0, 1.0\]\]: .*\(3, 3\) matrix"),
     ({"B": np.ones((5, 4))}, "B: must have 6 rows"),
     ({"A": np.ones((6, 5))}, "A: must be square"),
     ({"A": np.full((6, 6), np.inf)}, "A: entries must be finite"),
