@@ -3,15 +3,16 @@ supplies (a ``BuildContext``): the builders that :mod:`controllers.registry` nam
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Protocol
 
 import numpy as np
 
 from controllers.base import Controller
-from controllers.mpc import MPC, Linearise
-from controllers.sections import MPCEntry, StaticEntry, TunedMPCEntry
+from controllers.mpc import MPC, Linearise, MPCSettings
+from controllers.sections import StaticEntry
 from controllers.static_feedback import StaticFeedback
-from controllers.tuned_mpc import TunedMPC, measurement_noise_error_std
+from controllers.tuned_mpc import TunedMPC, TunedMPCSettings, measurement_noise_error_std
 
 
 class Gain(Protocol):
@@ -38,17 +39,18 @@ class BuildContext(Protocol):
         ...
 
 
-def mpc(name: str, settings: MPCEntry, context: BuildContext) -> Controller:
-    return MPC(settings.settings(context.Ts), context.linearise(), name=name)
+def mpc(name: str, settings: MPCSettings, context: BuildContext) -> Controller:
+    return MPC(dataclasses.replace(settings, Ts=context.Ts), context.linearise(), name=name)
 
 
-def tuned_mpc(name: str, settings: TunedMPCEntry, context: BuildContext) -> Controller:
+def tuned_mpc(name: str, settings: TunedMPCSettings, context: BuildContext) -> Controller:
     nominal = settings.nominal_error_std
-    if nominal == 0.0:
+    if nominal is None:
         # ERRATA 11: the nominal measurement noise gives the identical-settings weight
         A, _ = context.averaged_model()
         nominal = measurement_noise_error_std(context.measurement_std, A)
-    return TunedMPC(settings.tuned_settings(context.Ts, nominal), context.linearise(), name=name)
+    settings = dataclasses.replace(settings, Ts=context.Ts, nominal_error_std=nominal)
+    return TunedMPC(settings, context.linearise(), name=name)
 
 
 def static(name: str, settings: StaticEntry, context: BuildContext) -> Controller:

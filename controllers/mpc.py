@@ -22,7 +22,7 @@ How it is computed (same numbers as eq. 15, fewer flops):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Union
 
 import numpy as np
@@ -51,7 +51,9 @@ def _weight(field: str, value: object, size: int) -> Weight:
 class MPCSettings:
     """Predictive controller settings; the defaults are the paper's identical settings (V-B)."""
 
-    Ts: float = 0.01           # sampling period [s] of the model returned by `linearise`
+    # sampling period [s] of the model returned by `linearise`; in a scenario, timing.Ts
+    # (a scenario file does not set it in [controllers.NAME])
+    Ts: float = field(default=0.01, metadata={"from": "timing.Ts"})
     horizon: int = 10          # prediction horizon Np >= 1
     Qy: Weight = 0.05          # square-root output weight Q_y (eq. 9)
     Qu: Weight = 1e-4          # square-root input weight Q_u (eq. 9)

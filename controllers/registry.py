@@ -1,7 +1,7 @@
 """The controllers, by name: one line each.
 
 A registration names, as ``"module:attribute"``, the controller's settings section (the
-dataclass of ``[controllers.NAME]`` in a scenario file, see :mod:`controllers.sections`) and
+dataclass of ``[controllers.NAME]`` in a scenario file: the controller's own settings) and
 its builder ``(name, settings, BuildContext) -> Controller`` (see :mod:`controllers.builders`:
 the context is what the scenario supplies, the sampling period, the robot's model, static
 gains). The static controllers are one per synthesis method of :mod:`synthesis.registry`, so
@@ -42,9 +42,9 @@ class Registration:
 
 
 CONTROLLERS: dict[str, Registration] = {
-    "mpc": Registration("controllers.sections:MPCEntry", "controllers.builders:mpc",
+    "mpc": Registration("controllers.mpc:MPCSettings", "controllers.builders:mpc",
                         "predictive control, re-linearised every step (eqs. 9-20)"),
-    "mpc-tuned": Registration("controllers.sections:TunedMPCEntry", "controllers.builders:tuned_mpc",
+    "mpc-tuned": Registration("controllers.tuned_mpc:TunedMPCSettings", "controllers.builders:tuned_mpc",
                               "predictive control with Q_y tuned online (eqs. 21-22)"),
     **{method: Registration("controllers.sections:StaticEntry", "controllers.builders:static",
                             f"static state feedback, {spec.summary}")

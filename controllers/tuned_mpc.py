@@ -33,28 +33,35 @@ def measurement_noise_error_std(noise_std: float, A: np.ndarray) -> float:
     return float(noise_std * math.sqrt(1.0 + np.mean(np.sum(CA**2, axis=1))))
 
 
-@dataclass(frozen=True)
-class TunedMPCSettings:
-    """Online tuning of Q_y; the nominal weight q_y_nominal is the (scalar) mpc.Qy."""
+PAPER_MEASUREMENT_STD = 5e-5
+"""The paper's measurement noise std on each state (V-B)."""
 
-    mpc: MPCSettings = MPCSettings()  # the 'best' MPC of V-B also sets preview=True (ERRATA 10)
-    # sigma_nom of e_k: the paper's measurement noise 5e-5 (V-B) through the near-double integrator
-    nominal_error_std: float = 5e-5 * math.sqrt(2.0 + 0.01**2)
+
+@dataclass(frozen=True)
+class TunedMPCSettings(MPCSettings):
+    """The predictive controller's settings (the 'best' MPC of V-B also sets preview=True,
+    ERRATA 10) and its online tuning of Q_y; the nominal weight q_y_nominal is the scalar Qy."""
+
+    # sigma_nom of e_k giving Qy; None: derived, in a scenario from its measurement noise
+    # through the averaged model (ERRATA 11), alone from the paper's noise through the
+    # near-double integrator, PAPER_MEASUREMENT_STD sqrt(2 + Ts^2)
+    nominal_error_std: float | None = None
     forgetting: float = 0.95        # lam in (0, 1): memory of about 1 / (1 - lam) = 20 steps
     q_y_min: float = 0.005          # lower element bound of Q_y (eq. 21): q_nom / 10
     q_y_max: float = 0.1            # upper element bound of Q_y (eq. 21): 2 q_nom
 
     def __post_init__(self) -> None:
-        if not isinstance(self.mpc, MPCSettings):
-            raise BadInput(f"TunedMPCSettings.mpc = {self.mpc!r}: must be an MPCSettings")
-        if not isinstance(self.mpc.Qy, float):
-            raise BadInput(f"TunedMPCSettings.mpc.Qy = {self.mpc.Qy!r}: must be a scalar q_y_nominal > 0")
+        super().__post_init__()
+        if not isinstance(self.Qy, float):
+            raise BadInput(f"TunedMPCSettings.Qy = {self.Qy!r}: must be a scalar q_y_nominal > 0")
         for name in ("nominal_error_std", "forgetting", "q_y_min", "q_y_max"):
             value = getattr(self, name)
+            if name == "nominal_error_std" and value is None:
+                continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise BadInput(f"TunedMPCSettings.{name} = {value!r}: must be a finite number")
             object.__setattr__(self, name, float(value))
-        if self.nominal_error_std <= 0.0:
+        if self.nominal_error_std is not None and self.nominal_error_std <= 0.0:
             raise BadInput(f"TunedMPCSettings.nominal_error_std = {self.nominal_error_std!r}: must be > 0")
         if not 0.0 < self.forgetting < 1.0:
             raise BadInput(f"TunedMPCSettings.forgetting = {self.forgetting!r}: must lie in (0, 1)")
@@ -65,13 +72,21 @@ class TunedMPCSettings:
             )
         if not self.q_y_min <= self.q_y_nominal <= self.q_y_max:
             raise BadInput(
-                f"TunedMPCSettings.mpc.Qy = {self.q_y_nominal!r}: must lie in "
+                f"TunedMPCSettings.Qy = {self.q_y_nominal!r}: must lie in "
                 f"[q_y_min, q_y_max] = [{self.q_y_min}, {self.q_y_max}]"
             )
 
     @property
     def q_y_nominal(self) -> float:
-        return float(self.mpc.Qy)
+        return float(self.Qy)
+
+    @property
+    def nominal(self) -> float:
+        """sigma_nom: ``nominal_error_std``, or the paper's noise through the near-double
+        integrator, PAPER_MEASUREMENT_STD sqrt(2 + Ts^2), when it is None."""
+        if self.nominal_error_std is not None:
+            return self.nominal_error_std
+        return PAPER_MEASUREMENT_STD * math.sqrt(2.0 + self.Ts**2)
 
 
 class TunedMPC(MPC):
@@ -81,12 +96,13 @@ class TunedMPC(MPC):
     """
 
     def __init__(self, settings: TunedMPCSettings, linearise: Linearise, name: str = "tuned MPC") -> None:
-        super().__init__(settings.mpc, linearise, name)
+        super().__init__(settings, linearise, name)
         self.tuning = settings
+        self.nominal_error_std = settings.nominal
         self.reset()
 
     def reset(self) -> None:
-        self._variance = np.full(NY, self.tuning.nominal_error_std**2)   # diagonal of C_y
+        self._variance = np.full(NY, self.nominal_error_std**2)          # diagonal of C_y
         self._q = np.full(NY, self.tuning.q_y_nominal)
         self._predicted: np.ndarray | None = None                         # yhat_k from step k-1
 
@@ -108,7 +124,7 @@ class TunedMPC(MPC):
         t = self.tuning
         lam = t.forgetting
         variance = [lam * c + (1.0 - lam) * (e * e) for c, e in zip(self._variance.tolist(), error.tolist())]
-        scale = t.q_y_nominal * t.nominal_error_std
+        scale = t.q_y_nominal * self.nominal_error_std
         q = [min(max(scale / math.sqrt(c), t.q_y_min), t.q_y_max) if c != 0.0 else t.q_y_max for c in variance]
         self._variance, self._q = np.array(variance), np.array(q)
 

@@ -8,6 +8,7 @@ names; ``mpc-tuned`` may be written with a hyphen.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass, field, make_dataclass
@@ -104,6 +105,8 @@ class Scenario:
     limits: Limits = Limits()
 
     def __post_init__(self) -> None:
+        # the controllers' settings sample at the scenario's period: a section's Ts is timing.Ts
+        object.__setattr__(self, "controllers", _at_period(self.controllers, self.timing.Ts))
         if not self.name or self.name.strip(".") == "" or any(c in self.name for c in "/\\\0"):
             raise BadInput(f"name: must be a non-empty string without '/' or '\\' (it names the "
                              f"recordings), got {self.name!r}")
@@ -127,8 +130,8 @@ class Scenario:
             if end > self.duration + 1e-12:
                 raise BadInput(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
                                  f"allowed within [0, {self.duration:g}] s")
-        if self.controllers.mpc_tuned.nominal_error_std == 0.0 and self.noise.measurement_std == 0.0:
-            raise BadInput("controllers.mpc_tuned.nominal_error_std: must be > 0 when "
+        if self.controllers.mpc_tuned.nominal_error_std is None and self.noise.measurement_std == 0.0:
+            raise BadInput("controllers.mpc_tuned.nominal_error_std: must be given (> 0) when "
                              "noise.measurement_std is 0 (nothing to derive it from)")
         try:
             self.trajectory.check_reach(self.robot)
@@ -138,6 +141,17 @@ class Scenario:
     @property
     def duration(self) -> float:
         return self.repeat * self.trajectory.duration
+
+
+def _at_period(controllers, Ts: float):
+    """``controllers`` with every section's Ts (a field marked ``from = "timing.Ts"``) set to Ts."""
+    changes = {}
+    for entry in dataclasses.fields(controllers):
+        section = getattr(controllers, entry.name)
+        if any(f.name == "Ts" and f.metadata.get("from") == "timing.Ts"
+               for f in dataclasses.fields(section)) and section.Ts != Ts:
+            changes[entry.name] = dataclasses.replace(section, Ts=Ts)
+    return dataclasses.replace(controllers, **changes) if changes else controllers
 
 
 def scenario_from_dict(table: dict, source: str) -> Scenario:

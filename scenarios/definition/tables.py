@@ -69,6 +69,8 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
         if isinstance(value, bool) or not isinstance(value, int):
             raise BadInput(f"{where}: expected an integer, got {value!r}")
         return value
+    if hint is type(None):  # TOML has no null: an optional field is given a value or omitted
+        raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
     if hint is bool or hint is str:
         if not isinstance(value, hint):
             raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
@@ -83,7 +85,8 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
     if not isinstance(table, Mapping):
         raise BadInput(f"{where}: expected a table, got {table!r}")
     hints = typing.get_type_hints(cls)
-    names = [f.name for f in dataclasses.fields(cls) if f.init]
+    # a field whose metadata says where it comes from ("from": "timing.Ts") is set there
+    names = [f.name for f in dataclasses.fields(cls) if f.init and "from" not in f.metadata]
     for key in table:
         if key not in names:
             raise BadInput(

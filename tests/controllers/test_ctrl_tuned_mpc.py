@@ -26,7 +26,10 @@ def run_tuned(simulate, paper_model, **tuning):
 
 def test_nominal_error_std_of_the_paper_noise(paper_model):
     assert measurement_noise_error_std(SIGMA, paper_model[0]) == pytest.approx(SIGMA * np.sqrt(2.0001), rel=1e-4)
-    assert TunedMPCSettings().nominal_error_std == pytest.approx(SIGMA * np.sqrt(2.0001), rel=1e-4)
+    # not given: the paper's noise through the near-double integrator at the settings' Ts
+    alone = TunedMPC(TunedMPCSettings(), lambda y, yd: paper_model)
+    assert alone.nominal_error_std == pytest.approx(SIGMA * np.sqrt(2.0001), rel=1e-4)
+    assert TunedMPCSettings(Ts=0.1).nominal == pytest.approx(SIGMA * np.sqrt(2.01), rel=1e-12)
 
 
 def test_q_y_follows_inverse_noise_std(simulate, paper_model):

@@ -29,12 +29,12 @@ def test_bad_mpc_settings(kwargs, match):
 @pytest.mark.parametrize("kwargs, match", [
     ({"q_y_min": 0.1, "q_y_max": 0.01}, r"q_y_min, q_y_max = 0.1, 0.01: must satisfy 0 < q_y_min < q_y_max"),
     ({"q_y_min": 0.0}, r"must satisfy 0 < q_y_min < q_y_max"),
-    ({"q_y_min": 0.06}, r"TunedMPCSettings.mpc.Qy = 0.05: must lie in \[q_y_min, q_y_max\] = \[0.06, 0.1\]"),
+    ({"q_y_min": 0.06}, r"TunedMPCSettings.Qy = 0.05: must lie in \[q_y_min, q_y_max\] = \[0.06, 0.1\]"),
     ({"forgetting": 1.0}, r"TunedMPCSettings.forgetting = 1.0: must lie in \(0, 1\)"),
     ({"forgetting": 0.0}, r"TunedMPCSettings.forgetting = 0.0: must lie in \(0, 1\)"),
     ({"nominal_error_std": -1.0}, r"TunedMPCSettings.nominal_error_std = -1.0: must be > 0"),
     ({"nominal_error_std": float("nan")}, r"TunedMPCSettings.nominal_error_std = nan: must be a finite number"),
-    ({"mpc": MPCSettings(Qy=0.05 * np.eye(3))}, r"TunedMPCSettings.mpc.Qy = .*must be a scalar q_y_nominal > 0"),
+    ({"Qy": 0.05 * np.eye(3)}, r"TunedMPCSettings.Qy = .*must be a scalar q_y_nominal > 0"),
 ])
 def test_bad_tuned_settings(kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -20,7 +20,8 @@ from bad_inputs import CASES, NEAR_SINGULAR, BadInput, run_case
 from scenarios.cli.main import main
 from controllers import MPCSettings
 from robot import SlideParameters
-from controllers.sections import StaticEntry, TunedMPCEntry
+from controllers import TunedMPCSettings
+from controllers.sections import StaticEntry
 from scenarios.definition.settings import Scenario, TimingSettings, load_scenario
 from scenarios.running.experiment import run_one
 from scenarios.definition.disturbances import NoiseSettings
@@ -103,7 +104,7 @@ API_CASES: list[tuple[str, Callable[[Path], object], type[Exception], tuple[str,
     ("noise-window-inverted", lambda tmp: NoiseSettings(windows=((3.0, 2.0),)), ValueError,
      ("windows[0]", "0 <= start < end", "[3.0, 2.0]")),
     ("static-a-inf", lambda tmp: StaticEntry(a=math.inf), ValueError, ("a:", "finite number >= 0", "inf")),
-    ("tuned-bounds", lambda tmp: TunedMPCEntry(q_y_min=0.2, q_y_max=0.1), ValueError,
+    ("tuned-bounds", lambda tmp: TunedMPCSettings(q_y_min=0.2, q_y_max=0.1), ValueError,
      ("q_y_min, q_y_max = 0.2, 0.1", "0 < q_y_min < q_y_max")),
     ("mpc-horizon", lambda tmp: MPCSettings(horizon=0), ValueError, ("horizon = 0", "integer >= 1")),
     ("mpc-Qu-shape", lambda tmp: MPCSettings(Qu=np.eye(3)), ValueError, ("Qu", "(4, 4) matrix")),

@@ -70,3 +70,22 @@ def test_unknown_name_and_bad_files(tmp_path):
     mine.write_text("[noise]\nmeasurement_std = 1e-4\n")
     scenario = load_scenario(str(mine))
     assert scenario.name == "mine" and scenario.noise.measurement_std == 1e-4
+
+
+def test_the_mpc_sections_are_the_controllers_own_settings():
+    """[controllers.mpc] and [controllers.mpc-tuned] are read into MPCSettings and
+    TunedMPCSettings directly; their Ts is the scenario's timing.Ts, never set there."""
+    from controllers import MPCSettings, TunedMPCSettings
+    from scenarios.simulation.build import build_controller
+    from robot import MovingSlide
+
+    scenario = scenario_from_dict({"name": "fast", "timing": {"Ts": 0.005},
+                                   "controllers": {"mpc-tuned": {"forgetting": 0.9}}}, "test")
+    mpc, tuned = scenario.controllers.mpc, scenario.controllers.mpc_tuned
+    assert type(mpc) is MPCSettings and type(tuned) is TunedMPCSettings
+    assert mpc.Ts == tuned.Ts == 0.005 and tuned.forgetting == 0.9
+    assert tuned.nominal_error_std is None                       # derived when built
+    built = build_controller("mpc-tuned", scenario, MovingSlide(scenario.robot))
+    assert built.settings.Ts == 0.005 and built.nominal_error_std > 0.0
+    with pytest.raises(ValueError, match=r"controllers.mpc.Ts: unknown key.*allowed: horizon, Qy, Qu, preview"):
+        scenario_from_dict({"name": "x", "controllers": {"mpc": {"Ts": 0.02}}}, "test")
