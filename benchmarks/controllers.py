@@ -21,11 +21,11 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 _here = os.path.dirname(os.path.abspath(__file__))
 sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.curdir) != _here]
 
-import numpy as np                                   # noqa: E402
-from scipy.linalg import lapack                      # noqa: E402
+import numpy as np  # noqa: E402
+from scipy.linalg import lapack  # noqa: E402
 
-from controllers import MPC, MPCSettings             # noqa: E402
-from controllers.mpc import predictions              # noqa: E402
+from controllers import MPC, MPCSettings  # noqa: E402
+from controllers.mpc import predictions  # noqa: E402
 
 HORIZONS = (10, 20, 50, 100)
 

@@ -65,7 +65,8 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() if args.out is None else contextlib.nullcontext(args.out) as directory:
         seconds, size = measure(args.steps, args.repeats, Path(directory))
-    print(f"{args.steps} steps: write {seconds * 1e3:.1f} ms (median of {args.repeats}), {size} bytes ({size / 1024:.1f} KiB)")
+    print(f"{args.steps} steps: write {seconds * 1e3:.1f} ms (median of {args.repeats}), "
+          f"{size} bytes ({size / 1024:.1f} KiB)")
 
 
 if __name__ == "__main__":

@@ -47,29 +47,29 @@ _root = os.path.dirname(_here)
 if _root not in sys.path:
     sys.path.insert(0, _root)
 
-import mujoco                                                  # noqa: E402
-import numpy as np                                             # noqa: E402
-import pinocchio                                               # noqa: E402
-import scipy                                                   # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+import pinocchio  # noqa: E402
+import scipy  # noqa: E402
 
-from benchmarks.controllers import p99, timings_us             # noqa: E402
-from benchmarks.synthesis import median_ms                     # noqa: E402
-from controllers import MPC                                    # noqa: E402
-from robot import MovingSlide, MujocoPlant                     # noqa: E402
-from scenarios.simulation.build import build_controller                   # noqa: E402
-from controllers.registry import CONTROLLERS                    # noqa: E402
+from benchmarks.controllers import p99, timings_us  # noqa: E402
+from benchmarks.synthesis import median_ms  # noqa: E402
+from controllers import MPC  # noqa: E402
+from controllers.registry import CONTROLLERS  # noqa: E402
+from robot import MovingSlide, MujocoPlant  # noqa: E402
+from scenarios.definition.disturbances import draw_noise  # noqa: E402
+from scenarios.definition.reference import scenario_reference  # noqa: E402
 from scenarios.definition.settings import Scenario, load_scenario  # noqa: E402
-from scenarios.running.experiment import run_one                       # noqa: E402
-from scenarios.simulation.gains import model_plant                        # noqa: E402
-from scenarios.simulation.loop import padded_reference, simulate          # noqa: E402
-from scenarios.definition.disturbances import draw_noise                         # noqa: E402
-from scenarios.definition.reference import scenario_reference             # noqa: E402
-from scenarios.simulation.runlog import RunLog                            # noqa: E402
-from synthesis import statefbk                                 # noqa: E402
-from synthesis.plant import paper_plant                        # noqa: E402
-from synthesis.registry import METHODS                         # noqa: E402
-from synthesis.statefbk import closed_loop, design             # noqa: E402
-from synthesis.sysnorm import StateSpace, anisotropic_norm     # noqa: E402
+from scenarios.running.experiment import run_one  # noqa: E402
+from scenarios.simulation.build import build_controller  # noqa: E402
+from scenarios.simulation.gains import model_plant  # noqa: E402
+from scenarios.simulation.loop import padded_reference, simulate  # noqa: E402
+from scenarios.simulation.runlog import RunLog  # noqa: E402
+from synthesis import statefbk  # noqa: E402
+from synthesis.plant import paper_plant  # noqa: E402
+from synthesis.registry import METHODS  # noqa: E402
+from synthesis.statefbk import closed_loop, design  # noqa: E402
+from synthesis.sysnorm import StateSpace, anisotropic_norm  # noqa: E402
 
 HORIZONS = (10, 20, 50, 100)
 TARGETS = {"mpc_ratio": 2.0, "static_ratio": 1.2, "mpc_step_np10_us": 100.0,

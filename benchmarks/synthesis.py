@@ -20,12 +20,11 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 _here = os.path.dirname(os.path.abspath(__file__))
 sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.curdir) != _here]
 
-from synthesis import statefbk                                        # noqa: E402
-from synthesis.plant import paper_plant                               # noqa: E402
-from synthesis.registry import METHODS                                # noqa: E402
-from synthesis.statefbk import closed_loop, design                    # noqa: E402
-from synthesis.sysnorm import (StateSpace, anisotropic_norm, h2_norm,  # noqa: E402
-                               hinf_norm)
+from synthesis import statefbk  # noqa: E402
+from synthesis.plant import paper_plant  # noqa: E402
+from synthesis.registry import METHODS  # noqa: E402
+from synthesis.statefbk import closed_loop, design  # noqa: E402
+from synthesis.sysnorm import StateSpace, anisotropic_norm, h2_norm, hinf_norm  # noqa: E402
 
 WEIGHTS = {"identical": (5e-2, 1e-4), "best": (0.7, 5e-5)}
 LEVEL = 0.25

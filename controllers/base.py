@@ -6,8 +6,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from robot.kinematics import all_finite
 from moving_slide.errors import BadInput, StateError
+from robot.kinematics import all_finite
 
 NX, NU, NY = 6, 4, 3   # state x = (y, y'), 4 drive torques, pose y = (x_c, y_c, psi_c)
 

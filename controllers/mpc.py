@@ -22,21 +22,21 @@ How it is computed (same numbers as eq. 15, fewer flops):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, Union
 
 import numpy as np
 from scipy.linalg import lapack
 
 from controllers.base import NU, NX, NY, check_step_inputs
-from robot.kinematics import all_finite
 from moving_slide.checks import square_root_weight
 from moving_slide.errors import BadInput, SingularMatrixError, StateError
+from robot.kinematics import all_finite
 
 Linearise = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 """(y, y') -> (A (6, 6), B (6, 4)), the discrete model of eqs. 37-38 at the configured Ts."""
 
-Weight = Union[float, tuple[tuple[float, ...], ...]]
+Weight = float | tuple[tuple[float, ...], ...]
 """A square-root weight of eq. 9: q (meaning q I) or a symmetric positive-definite matrix."""
 
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from moving_slide.errors import BadInput
 from robot.kinematics import as_array
 from robot.slide import MovingSlide
-from moving_slide.errors import BadInput
 
 
 def averaged_model(slide: MovingSlide, y: np.ndarray, yd: np.ndarray, Ts: float) -> tuple[np.ndarray, np.ndarray]:

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from moving_slide.checks import check_range
-from robot.parameters import LinkInertia, SlideParameters
 from moving_slide.errors import BadInput
+from robot.parameters import LinkInertia, SlideParameters
 
 RANDOMISABLE = ("payload_mass", "payload_inertia", "mass_scale", "joint_damping", "joint_friction",
                 "passive_damping")

@@ -14,8 +14,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy.linalg import lapack
 
-from robot.parameters import N_CHAINS, SlideParameters
 from moving_slide.errors import BadInput, SingularMatrixError, StateError
+from robot.parameters import N_CHAINS, SlideParameters
 
 NQ = 3 + 2 * N_CHAINS
 CRANKS = np.arange(3, NQ, 2)      # indices of the actuated crank angles in q

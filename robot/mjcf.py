@@ -20,10 +20,10 @@ import math
 
 import numpy as np
 
+from moving_slide.errors import BadInput
 from robot.differences import NO_DIFFERENCES, PlantDifferences
 from robot.kinematics import CRANKS, ELBOWS, Kinematics
 from robot.parameters import N_CHAINS, LinkInertia, SlideParameters
-from moving_slide.errors import BadInput
 
 SOLREF = "0.002 1"                       # 2 x timestep at 1 ms: stiff loop closures
 SOLIMP = "0.9999 0.9999 0.001 0.5 2"

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
 from moving_slide.checks import check_range
 from moving_slide.errors import BadInput
 

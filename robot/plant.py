@@ -13,12 +13,12 @@ import sys
 import mujoco
 import numpy as np
 
+from moving_slide.checks import whole_multiple
+from moving_slide.errors import BadInput
 from robot.kinematics import CRANKS, as_array
 from robot.mjcf import MJCF_INTEGRATORS, check_torque_limit
 from robot.parameters import N_CHAINS
 from robot.slide import MovingSlide
-from moving_slide.checks import whole_multiple
-from moving_slide.errors import BadInput
 
 INTEGRATORS = {name: getattr(mujoco.mjtIntegrator, f"mjINT_{spelling.upper()}")
                for name, spelling in MJCF_INTEGRATORS.items()}

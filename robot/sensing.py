@@ -23,8 +23,8 @@ from collections import deque
 
 import numpy as np
 
-from robot.kinematics import CRANKS, Kinematics, as_array, jacobian_from
 from moving_slide.errors import BadInput, StateError
+from robot.kinematics import CRANKS, Kinematics, as_array, jacobian_from
 
 VELOCITY_RULES = ("rate", "difference")
 

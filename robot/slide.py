@@ -20,12 +20,12 @@ import pinocchio as pin
 import scipy.linalg
 from scipy.linalg import lapack
 
+from moving_slide.errors import BadInput, SingularMatrixError, StateError
 from robot.differences import NO_DIFFERENCES, PlantDifferences
 from robot.kinematics import CRANKS, NQ, Kinematics, as_array
 from robot.mjcf import build_mjcf
 from robot.parameters import SlideParameters
 from robot.pinocchio_model import build_model
-from moving_slide.errors import BadInput, SingularMatrixError, StateError
 
 _EPS = 1e-17          # truncation bound of the phi2 series in the discretisation
 _SERIES_MAX = 0.5     # above this bound on ||N Ts|| the series gives way to scipy's expm

@@ -15,11 +15,11 @@ from collections.abc import Callable
 
 import numpy as np
 
+from moving_slide.errors import BadInput
 from robot.averaged import averaged_model
 from robot.differences import NO_DIFFERENCES, PlantDifferences
 from robot.parameters import SlideParameters
 from robot.slide import MovingSlide
-from moving_slide.errors import BadInput
 
 Path = Callable[[float], PlantDifferences]
 """A one-parameter family of differences: the value of a mismatch -> the differences."""

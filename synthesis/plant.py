@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from moving_slide.checks import square_root_weight
 from moving_slide.errors import BadInput
 

@@ -16,18 +16,18 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
+from moving_slide.errors import BadInput, SynthesisError
 from synthesis.plant import GeneralisedPlant
 from synthesis.registry import method_module
 from synthesis.result import SynthesisResult, closed_loop
-from synthesis.sysnorm import StateSpace, anisotropic_norm, h2_norm, hinf_norm
-from moving_slide.errors import BadInput, SynthesisError
+from synthesis.sysnorm import anisotropic_norm, h2_norm, hinf_norm
 
 __all__ = ["SynthesisError", "SynthesisResult", "h2_design", "hinf_design",
            "anisotropic_design", "closed_loop", "design"]

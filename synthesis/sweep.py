@@ -8,9 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from moving_slide.errors import BadInput
 from synthesis.plant import GeneralisedPlant
 from synthesis.statefbk import SynthesisResult, anisotropic_design, h2_design, hinf_design
-from moving_slide.errors import BadInput
 
 __all__ = ["DEFAULT_LEVELS", "Sweep", "sweep"]
 

@@ -12,6 +12,7 @@ from functools import cached_property
 
 import numpy as np
 import scipy.linalg as sla
+
 from moving_slide.errors import BadInput
 
 __all__ = [

@@ -12,8 +12,16 @@ import numpy as np
 import pytest
 
 import scenarios.cli.commands.model as model_command
-from moving_slide.errors import (EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_SYNTHESIS_FAILED, BadInput,
-                                 MovingSlideError, SingularMatrixError, StateError, SynthesisError)
+from moving_slide.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_DIVERGED,
+    EXIT_SYNTHESIS_FAILED,
+    BadInput,
+    MovingSlideError,
+    SingularMatrixError,
+    StateError,
+    SynthesisError,
+)
 from robot import MovingSlide
 from scenarios.cli.main import main
 from scenarios.definition.reference import scenario_reference

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+
 from moving_slide.errors import BadInput
 
 

@@ -9,19 +9,18 @@ names; ``mpc-tuned`` may be written with a hyphen.
 from __future__ import annotations
 
 import dataclasses
-import math
 import tomllib
 from dataclasses import dataclass, field, make_dataclass
 from pathlib import Path
 
 from controllers.registry import CONTROLLERS as REGISTERED
+from moving_slide.checks import check_positive, whole_multiple
+from moving_slide.errors import BadInput
 from robot import SlideParameters
 from robot.mjcf import MJCF_INTEGRATORS as INTEGRATORS
-from moving_slide.checks import check_finite_at_least, check_positive, whole_multiple
 from scenarios.definition.disturbances import NoiseSettings
 from scenarios.definition.tables import did_you_mean, from_table
 from scenarios.definition.trajectory import STrajectory
-from moving_slide.errors import BadInput
 
 DATA = Path(__file__).parent / "data"
 CONTROLLERS = tuple(REGISTERED)  # the registered controllers' names, in order

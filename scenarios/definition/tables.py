@@ -16,6 +16,7 @@ import types
 import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
+
 from moving_slide.errors import BadInput
 
 T = TypeVar("T")

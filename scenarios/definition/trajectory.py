@@ -20,10 +20,10 @@ from functools import cached_property
 
 import numpy as np
 
-from robot.kinematics import Kinematics
-from robot.parameters import SlideParameters
 from moving_slide.checks import check_range
 from moving_slide.errors import BadInput, StateError
+from robot.kinematics import Kinematics
+from robot.parameters import SlideParameters
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from scenarios.evaluation.metrics import RunMetrics
 from scenarios.definition.disturbances import in_windows
+from scenarios.evaluation.metrics import RunMetrics
 from scenarios.simulation.runlog import RunLog
 
 STATIC = ("h2", "hinf", "anisotropic")

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from moving_slide.errors import BadInput
 from scenarios.definition.settings import Scenario
 from scenarios.simulation.runlog import RunLog
-from moving_slide.errors import BadInput
 
 
 def _pyplot():

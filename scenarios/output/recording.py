@@ -43,8 +43,8 @@ import rerun as rr
 import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
-from scenarios.simulation.runlog import RunLog
 from moving_slide.errors import BadInput
+from scenarios.simulation.runlog import RunLog
 
 APPLICATION_ID = "moving-slide"
 TIME = "time"
@@ -154,10 +154,12 @@ def blueprint(with_extras: bool, bounds: rrb.VisualBounds2D | None = None) -> rr
     robot = rrb.Vertical(
         rrb.Spatial2DView(name="robot (plane, y up)", origin="/", contents=f"/{ROBOT}/**",
                           visual_bounds=bounds),
-        rrb.Tabs(rrb.TextDocumentView(name="run", origin=f"/{META}"), rrb.TextLogView(name="events", origin="/events")),
+        rrb.Tabs(rrb.TextDocumentView(name="run", origin=f"/{META}"),
+                 rrb.TextLogView(name="events", origin="/events")),
         row_shares=[3, 1],
     )
-    return rrb.Blueprint(rrb.Horizontal(robot, rrb.Tabs(fig3, diagnostics), column_shares=[2, 3]), rrb.TimePanel(timeline=TIME))
+    return rrb.Blueprint(rrb.Horizontal(robot, rrb.Tabs(fig3, diagnostics), column_shares=[2, 3]),
+                         rrb.TimePanel(timeline=TIME))
 
 
 def _metadata(log: RunLog) -> str:
@@ -177,27 +179,35 @@ def _send_scalars(rec: rr.RecordingStream, path: str, index: list[rr.TimeColumn]
     rec.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=values))
 
 
-def _send_events(rec: rr.RecordingStream, path: str, times: list[float], texts: list[str], level: str, Ts: float) -> None:
+def _send_events(rec: rr.RecordingStream, path: str, times: list[float], texts: list[str], level: str,
+                 Ts: float) -> None:
     if not times:
         return
-    index = [rr.TimeColumn(TIME, duration=times), rr.TimeColumn(STEP, sequence=np.rint(np.asarray(times) / Ts).astype(np.int64))]
+    index = [rr.TimeColumn(TIME, duration=times),
+             rr.TimeColumn(STEP, sequence=np.rint(np.asarray(times) / Ts).astype(np.int64))]
     rec.send_columns(path, indexes=index, columns=rr.TextLog.columns(text=texts, level=[level] * len(texts)))
 
 
-def _send_robot(rec: rr.RecordingStream, log: RunLog, index: list[rr.TimeColumn], link_points: np.ndarray | None) -> None:
+def _send_robot(rec: rr.RecordingStream, log: RunLog, index: list[rr.TimeColumn],
+                link_points: np.ndarray | None) -> None:
     rec.send_columns(PLATFORM_ACTUAL, indexes=index, columns=rr.Points2D.columns(positions=log.y[:, :2]))
-    rec.send_columns(PLATFORM_REFERENCE, indexes=index, columns=rr.Points2D.columns(positions=log.reference[:, :2]))
-    rec.log(PLATFORM_REFERENCE, rr.Points2D.from_fields(colors=[128, 128, 128], radii=rr.components.Radius.ui_points(4.0)), static=True)
+    rec.send_columns(PLATFORM_REFERENCE, indexes=index,
+                     columns=rr.Points2D.columns(positions=log.reference[:, :2]))
+    rec.log(PLATFORM_REFERENCE, rr.Points2D.from_fields(colors=[128, 128, 128],
+                                                        radii=rr.components.Radius.ui_points(4.0)), static=True)
     rec.log(TRAVELLED_PATH, rr.LineStrips2D([log.y[:, :2]], colors=[20, 20, 20], radii=_THIN), static=True)
     if link_points is None:
         return
     n = log.steps
-    rec.send_columns(CHAINS, indexes=index, columns=rr.LineStrips2D.columns(strips=link_points.reshape(n * 4, 3, 2)).partition(np.full(n, 4)))
-    rec.log(CHAINS, rr.LineStrips2D.from_fields(colors=_CHAIN_COLORS, radii=rr.components.Radius.ui_points(2.5)), static=True)
+    strips = rr.LineStrips2D.columns(strips=link_points.reshape(n * 4, 3, 2)).partition(np.full(n, 4))
+    rec.send_columns(CHAINS, indexes=index, columns=strips)
+    rec.log(CHAINS, rr.LineStrips2D.from_fields(colors=_CHAIN_COLORS, radii=rr.components.Radius.ui_points(2.5)),
+            static=True)
     pins = link_points[:, :, 2, :]
     outline = np.concatenate([pins, pins[:, :1]], axis=1)  # (N, 5, 2): closed through the 4 pins
     rec.send_columns(PLATFORM_OUTLINE, indexes=index, columns=rr.LineStrips2D.columns(strips=outline))
-    rec.log(PLATFORM_OUTLINE, rr.LineStrips2D.from_fields(colors=[0, 0, 0], radii=rr.components.Radius.ui_points(2.5)), static=True)
+    rec.log(PLATFORM_OUTLINE, rr.LineStrips2D.from_fields(colors=[0, 0, 0], radii=rr.components.Radius.ui_points(2.5)),
+            static=True)
 
 
 def write_recording(
@@ -237,7 +247,8 @@ def write_recording(
         _send_events(
             rec, NOISE_WINDOWS,
             [t for window in log.noise_windows for t in window],
-            [f"noise window {i + 1} {edge} ({a:g}-{b:g} s)" for i, (a, b) in enumerate(log.noise_windows) for edge in ("start", "end")],
+            [f"noise window {i + 1} {edge} ({a:g}-{b:g} s)" for i, (a, b) in enumerate(log.noise_windows)
+             for edge in ("start", "end")],
             "WARN", log.Ts,
         )
         rec.flush()

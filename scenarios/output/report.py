@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from scenarios.evaluation.outcome import RunOutcome
 from scenarios.evaluation.metrics import AXES
+from scenarios.evaluation.outcome import RunOutcome
 
 
 def outcome_json(outcome: RunOutcome) -> dict:

@@ -16,16 +16,16 @@ from pathlib import Path
 
 import numpy as np
 
+from controllers.base import Controller
+from moving_slide.errors import BadInput, StateError
 from robot import MovingSlide
-from scenarios.simulation.build import build_controller, check_controller_name
+from scenarios.definition.reference import scenario_reference
 from scenarios.definition.settings import CONTROLLERS, Scenario
-from scenarios.simulation.loop import simulate
 from scenarios.evaluation.metrics import run_metrics
 from scenarios.evaluation.outcome import RunOutcome
+from scenarios.simulation.build import build_controller, check_controller_name
+from scenarios.simulation.loop import simulate
 from scenarios.simulation.runlog import RunLog
-from controllers.base import Controller
-from scenarios.definition.reference import scenario_reference
-from moving_slide.errors import BadInput, StateError
 
 
 def check_output_path(path: Path | None) -> None:

@@ -7,11 +7,11 @@ from __future__ import annotations
 from controllers import Controller
 from controllers.registry import CONTROLLERS
 from controllers.sections import StaticEntry
+from moving_slide.errors import BadInput
 from robot import MovingSlide
 from scenarios.definition.settings import Scenario
 from scenarios.definition.tables import did_you_mean
 from scenarios.simulation.gains import averaged_plant_matrices, scenario_gains
-from moving_slide.errors import BadInput
 
 
 def check_controller_name(name: str) -> str:

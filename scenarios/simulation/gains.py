@@ -18,10 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from robot import MovingSlide, averaged_model
 from controllers.sections import StaticEntry
+from robot import MovingSlide, averaged_model
 from scenarios.definition.settings import Scenario
-from scenarios.definition.reference import scenario_reference
 from synthesis.plant import GeneralisedPlant
 from synthesis.result import SynthesisResult, closed_loop
 from synthesis.sysnorm import h2_norm

@@ -19,10 +19,10 @@ import numpy as np
 from controllers import Controller
 from moving_slide.errors import StateError
 from robot import MovingSlide, MujocoPlant
-from scenarios.definition.settings import Scenario
 from scenarios.definition.disturbances import draw_noise
-from scenarios.simulation.runlog import RunLog
+from scenarios.definition.settings import Scenario
 from scenarios.definition.trajectory import ReferenceSamples
+from scenarios.simulation.runlog import RunLog
 
 
 def padded_reference(reference: np.ndarray, horizon: int) -> np.ndarray:

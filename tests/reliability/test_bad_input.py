@@ -15,18 +15,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rerun as rr
-
 from bad_inputs import CASES, NEAR_SINGULAR, BadInput, run_case
-from scenarios.cli.main import main
-from controllers import MPCSettings
-from robot import SlideParameters
-from controllers import TunedMPCSettings
+
+from controllers import MPCSettings, TunedMPCSettings
 from controllers.sections import StaticEntry
-from scenarios.definition.settings import Scenario, TimingSettings, load_scenario
-from scenarios.running.experiment import run_one
+from robot import SlideParameters
+from scenarios.cli.main import main
 from scenarios.definition.disturbances import NoiseSettings
+from scenarios.definition.settings import Scenario, TimingSettings, load_scenario
 from scenarios.definition.tables import from_table
 from scenarios.definition.trajectory import STrajectory
+from scenarios.running.experiment import run_one
 from synthesis.plant import paper_plant
 from synthesis.statefbk import design
 

@@ -16,8 +16,8 @@ import pytest
 
 from scenarios.definition.settings import CONTROLLERS, load_scenario
 from scenarios.evaluation.outcome import RunOutcome
-from scenarios.running.experiment import compare, recording_path
 from scenarios.output.recording import SCALAR_SERIES, extras_path, read_scalar_series
+from scenarios.running.experiment import compare, recording_path
 from scenarios.simulation.runlog import RunLog
 
 CONSOLE = Path(sys.executable).with_name("moving-slide")

@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 
 from robot import MovingSlide
-from scenarios.simulation.build import build_controller
-from scenarios.definition.settings import load_scenario, scenario_from_dict
-from scenarios.simulation.loop import simulate
-from scenarios.output.recording import SCALAR_SERIES, read_recording_summary, read_scalar_series, write_recording
 from scenarios.definition.reference import scenario_reference
+from scenarios.definition.settings import load_scenario, scenario_from_dict
+from scenarios.output.recording import SCALAR_SERIES, read_recording_summary, read_scalar_series, write_recording
+from scenarios.simulation.build import build_controller
+from scenarios.simulation.loop import simulate
 
 TRAVERSALS = 67            # 67 x 9 s = 603 s of simulated time
 MINUTE = 60.0

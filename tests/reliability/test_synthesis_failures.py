@@ -16,9 +16,9 @@ import pytest
 
 import scenarios.simulation.gains
 import synthesis.statefbk as statefbk
+from moving_slide.errors import EXIT_SYNTHESIS_FAILED
 from scenarios.cli.main import main
 from synthesis.plant import GeneralisedPlant, paper_plant
-from moving_slide.errors import EXIT_SYNTHESIS_FAILED
 from synthesis.statefbk import SynthesisError, SynthesisResult, design
 
 PLANT = paper_plant()
@@ -41,7 +41,8 @@ def force_status(monkeypatch: pytest.MonkeyPatch, statuses: list[str | None]) ->
 
 
 STATUS_CASES = [
-    ("infeasible", "h2", ["infeasible"], 1, r"^h2: infeasible \(status infeasible\) for this plant, weights and a = 0.25$"),
+    ("infeasible", "h2", ["infeasible"], 1,
+     r"^h2: infeasible \(status infeasible\) for this plant, weights and a = 0.25$"),
     ("infeasible-inaccurate", "hinf", ["infeasible_inaccurate"], 1,
      r"^hinf: infeasible \(status infeasible_inaccurate\)"),
     ("unbounded", "anisotropic", ["unbounded"], 1, r"^anisotropic: infeasible \(status unbounded\)"),

@@ -13,6 +13,7 @@ from synthesis.plant import paper_plant
 from synthesis.statefbk import closed_loop
 from synthesis.sysnorm import anisotropic_norm
 
+
 def run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
     parser = argparse.ArgumentParser(prog="moving-slide")
     command.register(parser.add_subparsers(dest="command"))

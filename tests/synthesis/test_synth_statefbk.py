@@ -10,8 +10,7 @@ import pytest
 import scipy.linalg as sla
 
 from synthesis.plant import GeneralisedPlant, paper_plant
-from synthesis.statefbk import (SynthesisError, SynthesisResult, anisotropic_design,
-                                closed_loop, h2_design, hinf_design)
+from synthesis.statefbk import SynthesisError, SynthesisResult, anisotropic_design, closed_loop, h2_design, hinf_design
 from synthesis.sysnorm import anisotropic_norm, h2_norm, hinf_norm, hinf_norm_riccati
 
 WEIGHTS = {"identical": (5e-2, 1e-4), "best": (0.7, 5e-5)}
@@ -81,8 +80,8 @@ def test_designs_are_locally_optimal(designs, method: str) -> None:
     for _ in range(6):
         K = result.Kx * (1 + 1e-2 * rng.standard_normal(result.Kx.shape))
         cl = closed_loop(plant, K)
-        value = {"h2": lambda: h2_norm(cl), "hinf": lambda: hinf_norm(cl)[0],
-                 "anisotropic": lambda: anisotropic_norm(cl, A_LEVEL).value}[key]()
+        value = {"h2": lambda cl=cl: h2_norm(cl), "hinf": lambda cl=cl: hinf_norm(cl)[0],
+                 "anisotropic": lambda cl=cl: anisotropic_norm(cl, A_LEVEL).value}[key]()
         assert value >= result.norms[key] * (1 - 1e-6)
 
 

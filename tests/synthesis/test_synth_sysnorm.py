@@ -7,8 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from synthesis.sysnorm import (StateSpace, anisotropic_norm, frequency_response, h2_norm,
-                               hinf_norm, hinf_norm_riccati, mean_anisotropy, worst_case_filter)
+from synthesis.sysnorm import (
+    StateSpace,
+    anisotropic_norm,
+    frequency_response,
+    h2_norm,
+    hinf_norm,
+    hinf_norm_riccati,
+    mean_anisotropy,
+    worst_case_filter,
+)
 
 # (states, inputs, outputs, with feedthrough D, seed): MIMO and SISO
 SIZES = [(6, 6, 7, False, 1), (4, 2, 3, True, 2), (3, 1, 1, True, 3), (5, 1, 1, False, 4),
@@ -121,7 +129,7 @@ def test_worst_case_filter_attains_norm_at_its_level(sys: StateSpace, a: float) 
 def test_random_shaping_filters_never_beat_the_norm(sys: StateSpace) -> None:
     rng = np.random.default_rng(100 + sys.n)
     m = sys.m
-    for trial in range(12):
+    for _trial in range(12):
         k = int(rng.integers(1, 4))
         filt = StateSpace(
             rng.standard_normal((k, k)) * 0.25 + np.diag(rng.uniform(-0.9, 0.9, k)) * 0.7,

@@ -26,7 +26,7 @@ def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def scenario_and_seed(args: argparse.Namespace) -> tuple[Scenario, int]:
-    from scenarios.definition.settings import load_scenario   # here: --help needs no numpy
+    from scenarios.definition.settings import load_scenario  # here: --help needs no numpy
     scenario = load_scenario(args.scenario)
     seed = scenario.seed if args.seed is None else args.seed
     if seed < 0:

@@ -8,10 +8,16 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, naming,
-                                           say, scenario_and_seed, status_exit)
 from controllers.registry import CONTROLLERS
 from moving_slide.errors import BadInput
+from scenarios.cli.commands.common import (
+    DEFAULT_FOLDER,
+    add_scenario_arguments,
+    naming,
+    say,
+    scenario_and_seed,
+    status_exit,
+)
 
 if TYPE_CHECKING:
     from scenarios.evaluation.outcome import RunOutcome

@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from synthesis.plant import PAPER_A, PAPER_B
 from moving_slide.errors import BadInput
+from synthesis.plant import PAPER_A, PAPER_B
 
 if TYPE_CHECKING:
     from robot.slide import MovingSlide
@@ -35,7 +35,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from robot.slide import MovingSlide   # here, not at import: Pinocchio
+    from robot.slide import MovingSlide  # here, not at import: Pinocchio
     from scenarios.definition.trajectory import STrajectory
     slide = MovingSlide()
     if args.mjcf is not None:

@@ -6,9 +6,15 @@ import argparse
 import json
 from pathlib import Path
 
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, naming,
-                                           say, scenario_and_seed, status_exit)
 from controllers.registry import CONTROLLERS
+from scenarios.cli.commands.common import (
+    DEFAULT_FOLDER,
+    add_scenario_arguments,
+    naming,
+    say,
+    scenario_and_seed,
+    status_exit,
+)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -7,9 +7,9 @@ import argparse
 import json
 from typing import TYPE_CHECKING
 
+from moving_slide.errors import BadInput
 from synthesis.plant import GeneralisedPlant, paper_plant
 from synthesis.registry import METHODS
-from moving_slide.errors import BadInput
 
 if TYPE_CHECKING:
     from synthesis.result import SynthesisResult
@@ -75,7 +75,7 @@ def _summary(result: SynthesisResult) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from synthesis.statefbk import design   # here, not at import: cvxpy, which --help needs not
+    from synthesis.statefbk import design  # here, not at import: cvxpy, which --help needs not
     from synthesis.sweep import sweep
     plant = plant_from_args(args)
     if args.sweep_a is not None:

@@ -36,8 +36,8 @@ PROBE = textwrap.dedent('''
     except SystemExit as stop:   # --help
         code = stop.code
     with open(report, "w") as out:
-        json.dump({"code": code, "heavy": sorted(m for m in %r if m in sys.modules)}, out)
-''' % (HEAVY,))
+        json.dump({"code": code, "heavy": sorted(m for m in HEAVY if m in sys.modules)}, out)
+''').replace("HEAVY", repr(HEAVY))
 
 
 def imported(tmp_path: Path, code: str) -> dict:

@@ -76,8 +76,8 @@ def test_the_mpc_sections_are_the_controllers_own_settings():
     """[controllers.mpc] and [controllers.mpc-tuned] are read into MPCSettings and
     TunedMPCSettings directly; their Ts is the scenario's timing.Ts, never set there."""
     from controllers import MPCSettings, TunedMPCSettings
-    from scenarios.simulation.build import build_controller
     from robot import MovingSlide
+    from scenarios.simulation.build import build_controller
 
     scenario = scenario_from_dict({"name": "fast", "timing": {"Ts": 0.005},
                                    "controllers": {"mpc-tuned": {"forgetting": 0.9}}}, "test")

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from scenarios.definition.settings import CONTROLLERS, load_scenario
-from scenarios.running.experiment import run_one
 from scenarios.output.recording import read_recording_summary, read_scalar_series
+from scenarios.running.experiment import run_one
 
 
 @pytest.mark.parametrize("which", ["identical", "best"])
