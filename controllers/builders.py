@@ -9,7 +9,7 @@ from typing import Protocol
 import numpy as np
 
 from controllers.base import Controller
-from controllers.mpc import MPC, Linearise, MPCSettings
+from controllers.mpc import MPC, AffineLinearise, Linearise, MPCSettings
 from controllers.sections import StaticEntry
 from controllers.static_feedback import StaticFeedback
 from controllers.tuned_mpc import TunedMPC, TunedMPCSettings, measurement_noise_error_std
@@ -26,8 +26,9 @@ class BuildContext(Protocol):
     Ts: float
     measurement_std: float
 
-    def linearise(self) -> Linearise:
-        """(y, y') -> (A_k, B_k) of eqs. 37-38 at Ts."""
+    def linearise(self, model: str = "sdc") -> Linearise | AffineLinearise:
+        """The model at Ts: "sdc", (y, y') -> (A_k, B_k) of eqs. 37-38; "jacobian",
+        (y, y', u_{k-1}) -> (A_k, B_k, x_{k+1}) (robot.jacobian)."""
         ...
 
     def averaged_model(self) -> tuple[np.ndarray, np.ndarray]:
@@ -40,7 +41,7 @@ class BuildContext(Protocol):
 
 
 def mpc(name: str, settings: MPCSettings, context: BuildContext) -> Controller:
-    return MPC(dataclasses.replace(settings, Ts=context.Ts), context.linearise(), name=name)
+    return MPC(dataclasses.replace(settings, Ts=context.Ts), context.linearise(settings.model), name=name)
 
 
 def tuned_mpc(name: str, settings: TunedMPCSettings, context: BuildContext) -> Controller:
@@ -50,7 +51,7 @@ def tuned_mpc(name: str, settings: TunedMPCSettings, context: BuildContext) -> C
         A, _ = context.averaged_model()
         nominal = measurement_noise_error_std(context.measurement_std, A)
     settings = dataclasses.replace(settings, Ts=context.Ts, nominal_error_std=nominal)
-    return TunedMPC(settings, context.linearise(), name=name)
+    return TunedMPC(settings, context.linearise(settings.model), name=name)
 
 
 def static(name: str, settings: StaticEntry, context: BuildContext) -> Controller:

@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,6 +27,9 @@ from scenarios.evaluation.outcome import RunOutcome
 from scenarios.simulation.build import build_controller, check_controller_name
 from scenarios.simulation.loop import simulate
 from scenarios.simulation.runlog import RunLog
+
+if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
+    from synthesis.statefbk import SynthesisResult
 
 
 def check_output_path(path: Path | None) -> None:
@@ -88,7 +92,8 @@ def _sigint_deferred() -> Iterator[list[int]]:
 
 
 def run_one(scenario: Scenario, controller: str | Controller, seed: int,
-            out: Path | None = None) -> RunOutcome:
+            out: Path | None = None, *, gains: SynthesisResult | None = None,
+            record_if: Callable[[RunLog], bool] | None = None) -> RunOutcome:
     """Simulate one controller on a scenario against MuJoCo, measure the run, record it.
 
     Parameters
@@ -105,6 +110,10 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
     out : Path, optional
         The ``.rrd`` recording to write (its folder is created); ``None``: no recording,
         and Rerun is not imported.
+    gains : SynthesisResult, optional
+        A static controller's design, when the caller has it (campaigns).
+    record_if : callable, optional
+        Record only runs whose log passes it (a campaign's ``--record failed``).
 
     Returns
     -------
@@ -146,10 +155,11 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
         check_output_path(Path(out))
     slide = MovingSlide(scenario.robot)
     reference = scenario_reference(scenario)
-    law = build_controller(controller, scenario, slide) if isinstance(controller, str) else controller
+    law = (build_controller(controller, scenario, slide, gains) if isinstance(controller, str)
+           else controller)
     log = simulate(scenario, law, seed, slide, reference)
     recording, pending = None, []
-    if out is not None:
+    if out is not None and (record_if is None or record_if(log)):
         with _sigint_deferred() as pending:
             write_recording(out, log, _link_points(slide, log.y), reference.path)
         recording = str(out)

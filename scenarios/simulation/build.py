@@ -4,6 +4,8 @@ synthesis method (h2, hinf, anisotropic)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from controllers import Controller
 from controllers.registry import CONTROLLERS
 from controllers.sections import StaticEntry
@@ -13,25 +15,36 @@ from scenarios.definition.settings import Scenario
 from scenarios.definition.tables import did_you_mean
 from scenarios.simulation.gains import averaged_plant_matrices, scenario_gains
 
+if TYPE_CHECKING:  # annotations only
+    from synthesis.result import SynthesisResult
+
 
 def check_controller_name(name: str) -> str:
     if name not in CONTROLLERS:
         raise BadInput(f"controller {name!r} is unknown{did_you_mean(name, CONTROLLERS)}; "
-                         f"allowed: {', '.join(CONTROLLERS)}")
+                       f"allowed: {', '.join(CONTROLLERS)}")
     return name
 
 
 class ScenarioContext:
-    """What a controller's builder needs (``controllers.registry.BuildContext``), from a
-    scenario and its robot model."""
+    """What a controller's builder needs (``controllers.builders.BuildContext``), from a
+    scenario and its robot model; ``gains``: a static design the caller already has."""
 
-    def __init__(self, scenario: Scenario, slide: MovingSlide) -> None:
-        self.scenario, self.slide = scenario, slide
+    def __init__(self, scenario: Scenario, slide: MovingSlide,
+                 gains: SynthesisResult | None = None) -> None:
+        self.scenario, self.slide, self.gains = scenario, slide, gains
         self.Ts = scenario.timing.Ts
         self.measurement_std = scenario.noise.measurement_std
 
-    def linearise(self):
+    def linearise(self, model: str = "sdc"):
         slide, Ts = self.slide, self.Ts
+        if model == "jacobian":
+            from robot.jacobian import JacobianModel
+            jacobian = JacobianModel(slide)
+
+            def affine(y, yd, u):
+                return jacobian.discrete(y, yd, u, Ts)   # exact Jacobians at (x_k, u_{k-1})
+            return affine
 
         def linearise(y, yd):
             return slide.discrete_model(y, yd, Ts)   # eqs. 37-38 at the current state
@@ -41,11 +54,14 @@ class ScenarioContext:
         return averaged_plant_matrices(self.scenario)
 
     def static_gain(self, method: str, settings: StaticEntry):
-        return scenario_gains(self.scenario, method)
+        return scenario_gains(self.scenario, method) if self.gains is None else self.gains
 
 
-def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Controller:
-    """Controller ``name`` with the scenario's settings for it."""
+def build_controller(name: str, scenario: Scenario, slide: MovingSlide,
+                     gains: SynthesisResult | None = None) -> Controller:
+    """Controller ``name`` with the scenario's settings for it; a static one uses ``gains``
+    when given (a campaign synthesises each distinct design once and ships it), else the
+    scenario's cached design."""
     registration = CONTROLLERS[check_controller_name(name)]
     build = registration.builder()
-    return build(name, scenario.controllers.entry(name), ScenarioContext(scenario, slide))
+    return build(name, scenario.controllers.entry(name), ScenarioContext(scenario, slide, gains))

@@ -87,5 +87,5 @@ def test_the_mpc_sections_are_the_controllers_own_settings():
     assert tuned.nominal_error_std is None                       # derived when built
     built = build_controller("mpc-tuned", scenario, MovingSlide(scenario.robot))
     assert built.settings.Ts == 0.005 and built.nominal_error_std > 0.0
-    with pytest.raises(ValueError, match=r"controllers.mpc.Ts: unknown key.*allowed: horizon, Qy, Qu, preview"):
+    with pytest.raises(ValueError, match=r"controllers.mpc.Ts: unknown key.*allowed: horizon, Qy, Qu, preview, "):
         scenario_from_dict({"name": "x", "controllers": {"mpc": {"Ts": 0.02}}}, "test")
