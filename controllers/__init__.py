@@ -6,7 +6,7 @@ The names below are imported on first use (PEP 562): reading the registry
 
 from __future__ import annotations
 
-import importlib
+from moving_slide.lazy import lazy_names
 
 _WHERE = {
     "Controller": "controllers.base",
@@ -20,15 +20,4 @@ _WHERE = {
 }
 
 __all__ = sorted(_WHERE)
-
-
-def __getattr__(name: str):
-    if name in _WHERE:
-        value = getattr(importlib.import_module(_WHERE[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'controllers' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_WHERE))
+__getattr__, __dir__ = lazy_names(__name__, _WHERE)

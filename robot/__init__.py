@@ -7,7 +7,7 @@ need neither.
 
 from __future__ import annotations
 
-import importlib
+from moving_slide.lazy import lazy_names
 
 _WHERE = {
     "MovingSlide": "robot.slide",
@@ -18,15 +18,4 @@ _WHERE = {
 }
 
 __all__ = sorted(_WHERE)
-
-
-def __getattr__(name: str):
-    if name in _WHERE:
-        value = getattr(importlib.import_module(_WHERE[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'robot' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_WHERE))
+__getattr__, __dir__ = lazy_names(__name__, _WHERE)
