@@ -25,6 +25,7 @@ class BuildContext(Protocol):
 
     Ts: float
     measurement_std: float
+    torque_limit: float  # [N m] each drive's limit, known to every controller (inf: none)
 
     def linearise(self, model: str = "sdc") -> Linearise | AffineLinearise:
         """The model at Ts: "sdc", (y, y') -> (A_k, B_k) of eqs. 37-38; "jacobian",
@@ -55,6 +56,6 @@ def tuned_mpc(name: str, settings: TunedMPCSettings, context: BuildContext) -> C
 
 
 def static(name: str, settings: StaticEntry, context: BuildContext) -> Controller:
-    """The static gain of synthesis method ``name`` (eq. 5)."""
+    """The static gain of synthesis method ``name`` (eq. 5), clipped at the drives' limit."""
     gain = context.static_gain(name, settings)
-    return StaticFeedback(name, gain.Kx, gain.Kr)
+    return StaticFeedback(name, gain.Kx, gain.Kr, torque_limit=context.torque_limit)

@@ -78,8 +78,11 @@ class MPCSettings:
     Qu: Weight = 1e-4          # square-root input weight Q_u (eq. 9)
     preview: bool = False      # True: R_{k+1} = (r_{k+1}, ..., r_{k+Np}); False: r_{k+j} = r_{k+1}
     constrained: bool = False  # True: solve the box / rate constrained horizon QP (horizon_qp)
-    torque_limit: float | tuple[float, ...] | None = None       # |u_i| bound [N m], one or one per drive
-    torque_rate_limit: float | tuple[float, ...] | None = None  # |u_k - u_{k-1}| / Ts bound [N m/s]
+    # |u_i| bound [N m], one or one per drive; in a scenario, robot.torque_limit (known to both)
+    torque_limit: float | tuple[float, ...] | None = field(default=None, metadata={"from": "robot.torque_limit"})
+    # |u_k - u_{k-1}| / Ts bound [N m/s]; in a scenario, robot.torque_rate_limit
+    torque_rate_limit: float | tuple[float, ...] | None = field(default=None,
+                                                                metadata={"from": "robot.torque_rate_limit"})
     model: str = "sdc"         # "sdc": eqs. 37-38; "jacobian": exact discrete Jacobian (robot.jacobian)
 
     def __post_init__(self) -> None:
@@ -101,8 +104,6 @@ class MPCSettings:
         object.__setattr__(self, "constrained", bool(self.constrained))
         for name in ("torque_limit", "torque_rate_limit"):
             object.__setattr__(self, name, _per_drive(f"MPCSettings.{name}", getattr(self, name)))
-        if self.constrained and self.torque_limit is None and self.torque_rate_limit is None:
-            raise BadInput("MPCSettings.constrained = True: needs torque_limit or torque_rate_limit (both None)")
         if self.model not in MODELS:
             raise BadInput(f"MPCSettings.model = {self.model!r}: must be one of {list(MODELS)}")
 
@@ -254,6 +255,9 @@ class MPC:
         self._normal = _DualNormal(settings.horizon)
         self._qp = None
         if settings.constrained:
+            if settings.torque_limit is None and settings.torque_rate_limit is None:
+                raise BadInput(f"{name}: constrained = True needs a torque_limit or a torque_rate_limit "
+                               "(both None)")
             rate = None if settings.torque_rate_limit is None else np.array(settings.torque_rate_limit) * settings.Ts
             limit = None if settings.torque_limit is None else np.array(settings.torque_limit)
             self._qp = HorizonQP(settings.horizon, limit, rate)

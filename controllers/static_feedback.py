@@ -1,6 +1,9 @@
-"""Static state feedback u_k = Kx x_k + Kr r_k (eq. 5; ERRATA 5), e.g. H2 / H-infinity / anisotropic gains."""
+"""Static state feedback u_k = Kx x_k + Kr r_k (eq. 5; ERRATA 5), e.g. H2 / H-infinity / anisotropic
+gains, clipped to the drives' torque limit when one is given (a saturating drive)."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -26,6 +29,8 @@ class StaticFeedback:
         State gain.
     Kr : array (4, 3)
         Reference gain, e.g. ``plant.tracking_gain(Kx)`` = -Kx E (ERRATA 6).
+    torque_limit : float
+        [N m] each drive's torque is clipped to [-limit, limit] (inf: no clip).
 
     Examples
     --------
@@ -37,14 +42,20 @@ class StaticFeedback:
     >>> x = np.r_[0.001, 0.0, 0.0, 0.0, 0.0, 0.0]
     >>> bool(np.allclose(law.step(x, np.array([[0.001, 0.0, 0.0]])), 0.0))  # at the reference
     True
+    >>> law = StaticFeedback("p", -np.eye(4, 6), np.zeros((4, 3)), torque_limit=0.5)
+    >>> law.step(np.array([2.0, -0.1, 0.0, 0.0, 0.0, 0.0]), np.zeros((1, 3))).tolist()
+    [-0.5, 0.1, 0.0, 0.0]
     """
 
     horizon = 0
 
-    def __init__(self, name: str, Kx: np.ndarray, Kr: np.ndarray) -> None:
+    def __init__(self, name: str, Kx: np.ndarray, Kr: np.ndarray, torque_limit: float = math.inf) -> None:
         self.name = name
         self.Kx = _gain("Kx", Kx, (NU, NX))
         self.Kr = _gain("Kr", Kr, (NU, NY))
+        if not torque_limit > 0.0:
+            raise BadInput(f"StaticFeedback.torque_limit = {torque_limit!r}: must lie in (0, inf] N m")
+        self.torque_limit = float(torque_limit)
 
     def reset(self) -> None:
         """A static law keeps nothing between steps."""
@@ -54,4 +65,7 @@ class StaticFeedback:
 
     def step(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
         x, r = check_step_inputs(x, r, self.horizon)
-        return self.Kx @ x + self.Kr @ r[0]                      # eq. 5
+        u = self.Kx @ x + self.Kr @ r[0]                         # eq. 5
+        if self.torque_limit == math.inf:
+            return u
+        return np.clip(u, -self.torque_limit, self.torque_limit)

@@ -1,5 +1,10 @@
-"""Scenario files (TOML): trajectory, noise, controller settings, timing, limits — validated
-on load, every error a one-line ``ValueError`` naming the field and the allowed range.
+"""Scenario files (TOML): trajectory, noise, robot, plant, controller settings, timing, limits
+— validated on load, every error a one-line ``BadInput`` naming the field and the allowed range.
+
+``[robot]`` is what the MuJoCo robot and every controller share (geometry, inertia, the drives'
+``torque_limit`` and ``torque_rate_limit``); ``[plant]`` is what the MuJoCo robot has and the
+controllers do not know (:class:`robot.PlantDifferences`: payload, mass scale, damping,
+friction, sensor delay, encoder resolution, randomised spreads). Defaults: no difference.
 
 A scenario is a frozen dataclass tree; ``load_scenario`` accepts a shipped name
 (``scenarios/definition/data/NAME.toml``) or a path. Field names in the files are the dataclass field
@@ -9,16 +14,21 @@ names; ``mpc-tuned`` may be written with a hyphen.
 from __future__ import annotations
 
 import dataclasses
+import itertools
+import math
 import tomllib
 from dataclasses import dataclass, field, make_dataclass
 from pathlib import Path
 
+import numpy as np
+
 from controllers.registry import CONTROLLERS as REGISTERED
 from moving_slide.checks import check_positive, whole_multiple
 from moving_slide.errors import BadInput
-from robot import SlideParameters
+from robot import PlantDifferences, SlideParameters
 from robot.mjcf import MJCF_INTEGRATORS as INTEGRATORS
 from scenarios.definition.disturbances import NoiseSettings
+from scenarios.definition.effort import needed_torque
 from scenarios.definition.tables import did_you_mean, from_table
 from scenarios.definition.trajectory import STrajectory
 
@@ -53,6 +63,30 @@ class TimingSettings:
     @property
     def substeps(self) -> int:
         return whole_multiple("Ts", self.Ts, "physics_step", self.physics_step)
+
+
+@dataclass(frozen=True)
+class RobotSettings(SlideParameters):
+    """``[robot]``: the parameter set the MuJoCo robot and the controllers share, and the
+    drives' limits, known to both: ``torque_limit`` [N m] saturates each drive (MuJoCo's
+    ctrlrange, the static gains' clip, the constrained MPC's box), ``torque_rate_limit``
+    [N m/s] bounds each drive's change per second. Left out: no limit."""
+
+    torque_limit: float = math.inf
+    torque_rate_limit: float = math.inf
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("torque_limit", "torque_rate_limit"):
+            value = getattr(self, name)
+            if not (value > 0.0):   # inf is the default (no limit); the reader refuses a written inf
+                raise BadInput(f"{name}: must be a finite number > 0 (leave it out for no limit), "
+                                 f"got {value!r}")
+
+    @property
+    def parameters(self) -> SlideParameters:
+        """The shared parameter set alone (what the models are built from)."""
+        return SlideParameters(**{f.name: getattr(self, f.name) for f in dataclasses.fields(SlideParameters)})
 
 
 def _controller_settings() -> type:
@@ -99,13 +133,14 @@ class Scenario:
     timing: TimingSettings = TimingSettings()
     trajectory: STrajectory = STrajectory()
     noise: NoiseSettings = NoiseSettings()
-    robot: SlideParameters = SlideParameters()
+    robot: RobotSettings = RobotSettings()
+    plant: PlantDifferences = PlantDifferences()
     controllers: ControllerSettings = ControllerSettings()
     limits: Limits = Limits()
 
     def __post_init__(self) -> None:
         # the controllers' settings sample at the scenario's period: a section's Ts is timing.Ts
-        object.__setattr__(self, "controllers", _at_period(self.controllers, self.timing.Ts))
+        object.__setattr__(self, "controllers", _resolved_sections(self.controllers, self.timing.Ts, self.robot))
         if not self.name or self.name.strip(".") == "" or any(c in self.name for c in "/\\\0"):
             raise BadInput(f"name: must be a non-empty string without '/' or '\\' (it names the "
                              f"recordings), got {self.name!r}")
@@ -136,20 +171,73 @@ class Scenario:
             self.trajectory.check_reach(self.robot)
         except ValueError as error:
             raise BadInput(f"trajectory: {error}") from None
+        self._check_plant()
+        self._check_drives()
+
+    def _check_plant(self) -> None:
+        """The simulated robot is physical at every extreme its randomised keys can be drawn
+        to (platform mass and inertia > 0), and its sensor delay fits the run."""
+        plant, params = self.plant, self.robot.parameters
+        try:
+            plant.check(params)
+        except ValueError as error:
+            raise BadInput(f"plant: {error}") from None
+        for corner in itertools.product((-1.0, 1.0), repeat=len(plant.randomise)):
+            drawn = {key: getattr(plant, key) * (1.0 + sign * spread)
+                     for sign, (key, spread) in zip(corner, plant.randomise)}
+            try:
+                dataclasses.replace(plant, randomise={}, **drawn).check(params)
+            except ValueError as error:
+                keys = ", ".join(f"{k} = {v:g}" for k, v in drawn.items())
+                raise BadInput(f"plant.randomise: {dict(plant.randomise)} can draw {keys}: {error}") from None
+        longest = int(self.duration / 10 / self.timing.Ts + 1e-9)
+        if plant.sensor_delay > longest:
+            raise BadInput(f"plant.sensor_delay = {plant.sensor_delay!r}: {plant.sensor_delay * self.timing.Ts:g} s "
+                             f"of delay, allowed <= {longest} control periods (a tenth of the run)")
+
+    def _check_drives(self) -> None:
+        """A torque limit the reference needs more than, or a constrained MPC without limits."""
+        limit = self.robot.torque_limit
+        if math.isfinite(limit):
+            once = self.trajectory.sample(self.timing.Ts)
+            back = dataclasses.replace(once, y=once.y[::-1], yd=-once.yd[::-1], ydd=once.ydd[::-1])
+            need = np.concatenate([needed_torque(self.robot.parameters, self.plant, samples)
+                                   for samples in ((once, back) if self.repeat > 1 else (once,))])
+            if limit < need.max():
+                k = int(np.argmax(need))
+                where = (f"at t = {once.t[k]:.2f} s" if k < once.t.size else
+                         f"{once.t[k - once.t.size]:.2f} s into the way back")
+                raise BadInput(f"robot.torque_limit = {limit!r}: the reference needs {need.max():.4g} N m "
+                                 f"(the simulated robot following it exactly, {where}), "
+                                 f"allowed >= {need.max():.4g} N m")
+        unlimited = not (math.isfinite(limit) or math.isfinite(self.robot.torque_rate_limit))
+        for name in ("mpc", "mpc_tuned"):
+            if self.controllers.entry(name).constrained and unlimited:
+                raise BadInput(f"controllers.{name.replace('_', '-')}.constrained = true: needs "
+                                 f"robot.torque_limit or robot.torque_rate_limit")
 
     @property
     def duration(self) -> float:
         return self.repeat * self.trajectory.duration
 
 
-def _at_period(controllers, Ts: float):
-    """``controllers`` with every section's Ts (a field marked ``from = "timing.Ts"``) set to Ts."""
+def _resolved_sections(controllers, Ts: float, robot: RobotSettings):
+    """``controllers`` with every section's fields marked ``from = "timing.Ts"`` set to Ts, and
+    those marked ``from = "robot.torque_limit"`` / ``"robot.torque_rate_limit"`` set from the
+    robot's drives (``None`` where the robot has no such limit) in sections that are
+    ``constrained``: the limits are known to the robot and the controllers alike, written once."""
+    sources = {"timing.Ts": Ts,
+               "robot.torque_limit": robot.torque_limit if math.isfinite(robot.torque_limit) else None,
+               "robot.torque_rate_limit": (robot.torque_rate_limit if math.isfinite(robot.torque_rate_limit)
+                                           else None)}
     changes = {}
     for entry in dataclasses.fields(controllers):
         section = getattr(controllers, entry.name)
-        if any(f.name == "Ts" and f.metadata.get("from") == "timing.Ts"
-               for f in dataclasses.fields(section)) and section.Ts != Ts:
-            changes[entry.name] = dataclasses.replace(section, Ts=Ts)
+        values = {f.name: sources[f.metadata["from"]] for f in dataclasses.fields(section)
+                  if f.metadata.get("from") in sources
+                  and (f.metadata["from"] == "timing.Ts" or getattr(section, "constrained", False))}
+        if any(getattr(section, name) != value for name, value in values.items()):
+            changes[entry.name] = dataclasses.replace(section, **values)
     return dataclasses.replace(controllers, **changes) if changes else controllers
 
 

@@ -153,7 +153,7 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
             raise BadInput(f"recording {str(out)!r}: cannot create folder {str(folder)!r} "
                              f"({error.strerror})") from None
         check_output_path(Path(out))
-    slide = MovingSlide(scenario.robot)
+    slide = MovingSlide(scenario.robot.parameters)   # the controllers' nominal model
     reference = scenario_reference(scenario)
     law = (build_controller(controller, scenario, slide, gains) if isinstance(controller, str)
            else controller)

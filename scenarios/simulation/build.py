@@ -1,6 +1,8 @@
 """The controllers of a scenario, by name, as registered in :mod:`controllers.registry`:
-mpc, mpc-tuned (both re-linearising the Pinocchio model every step) and one static gain per
-synthesis method (h2, hinf, anisotropic)."""
+mpc, mpc-tuned (both re-linearising the Pinocchio model every step: eqs. 37-38, or the exact
+discrete Jacobian with model = "jacobian"; constrained to the drives' limits if asked) and one
+static gain per synthesis method (h2, hinf, anisotropic; clipped at the drives' torque limit).
+All of them know the nominal robot ``[robot]`` only."""
 
 from __future__ import annotations
 
@@ -35,6 +37,7 @@ class ScenarioContext:
         self.scenario, self.slide, self.gains = scenario, slide, gains
         self.Ts = scenario.timing.Ts
         self.measurement_std = scenario.noise.measurement_std
+        self.torque_limit = scenario.robot.torque_limit
 
     def linearise(self, model: str = "sdc"):
         slide, Ts = self.slide, self.Ts

@@ -21,7 +21,6 @@ from controllers import MPC, MPCSettings, StaticFeedback, TunedMPC, TunedMPCSett
     ({"Qu": "big"}, r"MPCSettings.Qu = 'big': must be a finite scalar > 0"),
     ({"preview": "yes"}, r"MPCSettings.preview = 'yes': must be True or False"),
     ({"constrained": 1}, r"MPCSettings.constrained = 1: must be True or False"),
-    ({"constrained": True}, r"MPCSettings.constrained = True: needs torque_limit or torque_rate_limit"),
     ({"torque_limit": -1.0}, r"MPCSettings.torque_limit = -1.0: must be None, a finite number > 0 or 4 of them"),
     ({"torque_limit": (1.0, 2.0, 3.0)}, r"MPCSettings.torque_limit = \(1.0, 2.0, 3.0\): must be None, a finite"),
     ({"torque_limit": True}, r"MPCSettings.torque_limit = True: must be None"),
@@ -32,6 +31,12 @@ from controllers import MPC, MPCSettings, StaticFeedback, TunedMPC, TunedMPCSett
 def test_bad_mpc_settings(kwargs, match):
     with pytest.raises(ValueError, match=match):
         MPCSettings(**kwargs)
+
+
+def test_a_constrained_mpc_needs_a_limit():
+    """The limits come with the robot (a scenario's [robot]), so the MPC built without any refuses."""
+    with pytest.raises(ValueError, match=r"mpc: constrained = True needs a torque_limit or a torque_rate_limit"):
+        MPC(MPCSettings(constrained=True), lambda y, yd: (np.eye(6), np.zeros((6, 4))), name="mpc")
 
 
 @pytest.mark.parametrize("kwargs, match", [
