@@ -9,25 +9,12 @@ import argparse
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from controllers.mpc import MODELS
 from scenarios.cli.commands.common import say
-from scenarios.definition.settings import load_scenario
-from scenarios.running.robustness import (
-    MISMATCHES,
-    PLATFORM_RANGE,
-    PREDICTIVE,
-    SCALE_RANGE,
-    STATIC,
-    Boundary,
-    PredictivePoint,
-    boundary,
-    largest_stable_ratios,
-    predictive_sweep,
-    radius_curves,
-)
+
+if TYPE_CHECKING:  # annotations only; the work imports MuJoCo and Pinocchio: loaded when it runs
+    from scenarios.running.robustness import Boundary, PredictivePoint
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -46,6 +33,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _limits(key: str) -> tuple[float, float]:
+    from scenarios.running.robustness import PLATFORM_RANGE, SCALE_RANGE
     return PLATFORM_RANGE if key == "platform" else SCALE_RANGE
 
 
@@ -81,6 +69,7 @@ def predictive_table(points: list[PredictivePoint]) -> str:
 def summary(boundaries: list[Boundary], points: list[PredictivePoint]) -> list[dict]:
     """The largest stable mismatch of each controller: [low, high] platform ratio and
     mass_scale (static: predicted boundary or the searched limit; predictive: the runs)."""
+    from scenarios.running.robustness import largest_stable_ratios
     rows = []
     for b in boundaries:
         row = next((r for r in rows if (r["weights"], r["controller"]) == (b.weights, b.controller)), None)
@@ -117,6 +106,9 @@ def summary_table(rows: list[dict]) -> str:
 
 
 def handle(args: argparse.Namespace) -> int:
+    from controllers.mpc import MODELS
+    from scenarios.definition.settings import load_scenario
+    from scenarios.running.robustness import MISMATCHES, PREDICTIVE, STATIC, boundary, predictive_sweep
     scenarios = [load_scenario(name) for name in args.scenarios]
     if args.figure is not None:
         from scenarios.output.figure import check_figure_path
@@ -157,6 +149,9 @@ def handle(args: argparse.Namespace) -> int:
 
 
 def figure_data(scenarios, boundaries: list[Boundary], points: list[PredictivePoint]):
+    import numpy as np
+
+    from scenarios.running.robustness import MISMATCHES, radius_curves
     curves = []
     for scenario in scenarios:
         for key in MISMATCHES:

@@ -45,7 +45,8 @@ from scenarios.definition.trajectory import STrajectory
         ({"controllers": {"mpc-tuned": {"constrained": True}}}, r"controllers.mpc-tuned.constrained = true: needs"),
         ({"controllers": {"mpc": {"model": "exact"}}},
          r"controllers.mpc: MPCSettings.model = 'exact': must be one of \['sdc', 'jacobian'\]"),
-        ({"controllers": {"mpc-tuned": {"model": "sdc2"}}}, r"controllers.mpc_tuned: model: must be one of"),
+        ({"controllers": {"mpc-tuned": {"model": "sdc2"}}},
+         r"controllers.mpc_tuned: MPCSettings.model = 'sdc2': must be one of"),
     ],
 )
 def test_bad_plant_and_drive_keys_are_one_line_naming_the_key(table, message):
@@ -61,10 +62,10 @@ def test_plant_keys_load_and_default_to_no_difference():
                             "controllers": {"mpc": {"constrained": True, "model": "jacobian"}}}, "ok.toml")
     assert s.plant.payload_offset == (0.01, 0.0) and dict(s.plant.randomise) == {"payload_mass": 0.2}
     assert s.robot.parameters == SlideParameters()        # the shared set, limits aside
-    mpc = s.controllers.mpc.settings(s.timing.Ts, s.robot)
+    mpc = s.controllers.mpc  # the drives' limits reach a constrained section from [robot]
     assert mpc.constrained and mpc.model == "jacobian"
     assert mpc.torque_limit == (0.3,) * 4 and mpc.torque_rate_limit == (20.0,) * 4
-    unconstrained = s.controllers.mpc_tuned.settings(s.timing.Ts, s.robot)
+    unconstrained = s.controllers.mpc_tuned
     assert unconstrained.torque_limit is None and not unconstrained.constrained
 
 
