@@ -7,6 +7,10 @@ The problem is solved in scaled coordinates (ERRATA 7): x = Tx x^, u = Tu u^, z^
 Tx Tx' the LQR closed-loop state covariance and Tu Tu' its input covariance, so that the LQR
 solution has unit state and input covariance and unit H2 norm. Every returned gain is checked
 by the independent analysis of :mod:`synthesis.sysnorm`; disagreement raises SynthesisError.
+So does a closed-loop norm that analysis cannot establish: an H-infinity norm on which the
+symplectic pencil and the bounded-real Riccati test disagree, or an anisotropic norm at a
+level beyond double precision (``AnisotropicNorm.resolved`` False); the message says which,
+with both values or the interval.
 """
 
 from __future__ import annotations
@@ -22,13 +26,18 @@ import numpy as np
 import scipy.linalg as sla
 
 from synthesis.plant import GeneralisedPlant
-from synthesis.sysnorm import StateSpace, anisotropic_norm, h2_norm, hinf_norm
+from synthesis.sysnorm import (StateSpace, anisotropic_norm, h2_norm, hinf_norm,
+                               riccati_disagrees)
 
 __all__ = ["SynthesisError", "SynthesisResult", "h2_design", "hinf_design",
            "anisotropic_design", "closed_loop", "design"]
 
 # Relative agreement required between gamma and the closed loop's independently computed norm.
 TOLERANCE = {"h2": 1e-4, "hinf": 1e-4, "anisotropic": 1e-5}
+# Relative band within which the bounded-real Riccati test must confirm the closed loop's
+# H-infinity norm from the symplectic pencil (issue 15); 100 times tighter than TOLERANCE, and
+# far wider than the 1e-9 the two reach on the paper plant's closed loops.
+HINF_AGREEMENT = 1e-6
 # Clarabel settings: its defaults first; if the status is inaccurate or the gain fails the
 # check, tighter gaps with more regularisation, then tighter still.
 _PASSES = (
@@ -204,16 +213,33 @@ def _build(method: str, n: int, mu: int, mw: int, mz: int) -> _Problem:
     return _Problem(problem, d, Pi, Lam, gamma2)
 
 
+class _Unverifiable(SynthesisError):
+    """The closed loop's norms cannot be established: no solver pass can change that."""
+
+
 def _closed_loop_norms(plant: GeneralisedPlant, Kx: np.ndarray, a: float) -> dict[str, float]:
-    """h2, hinf and anisotropic (at a) norms of the closed loop; ValueError if the
-    anisotropic norm at a is beyond double precision (reported only as an interval)."""
+    """h2, hinf and anisotropic (at a) norms of the closed loop, each one established:
+
+    - H-infinity by the symplectic pencil, confirmed by the bounded-real Riccati test to
+      HINF_AGREEMENT, else _Unverifiable with both values (pencil, Riccati bisection);
+    - the anisotropic norm at a resolved (``AnisotropicNorm.resolved``), else _Unverifiable
+      with its interval: beyond double precision (THEORY.md) it is only known to lie there.
+    ValueError (e.g. an unstable closed loop) if a norm does not exist."""
     cl = closed_loop(plant, Kx)
     hinf = hinf_norm(cl)[0]
+    riccati = riccati_disagrees(cl, hinf, HINF_AGREEMENT)
+    if riccati is not None:
+        raise _Unverifiable(
+            f"the closed loop's H-infinity norm is not confirmed: symplectic pencil "
+            f"{hinf:.12g}, Riccati bisection {riccati:.12g} (relative "
+            f"{abs(riccati - hinf) / hinf:.2e}, required <= {HINF_AGREEMENT:.0e})")
     aniso = anisotropic_norm(cl, a, hinf)
     if not aniso.resolved:
         low, high = aniso.interval
-        raise ValueError(f"a: {a} is too large to resolve the anisotropic norm in double "
-                         f"precision (it lies in [{low:.10g}, {high:.10g}])")
+        raise _Unverifiable(
+            f"a: {a} is too large to resolve the closed loop's anisotropic norm in double "
+            f"precision: unresolved, it lies in [{low:.10g}, {high:.10g}] (every design "
+            f"reports it at its a; use a smaller a)")
     return {"h2": h2_norm(cl), "hinf": hinf, "anisotropic": aniso.value}
 
 
@@ -266,6 +292,8 @@ def design(plant: GeneralisedPlant, method: str, a: float = 0.25) -> SynthesisRe
         Kx = scaled.unscale_gain(K_hat)
         try:
             norms = _closed_loop_norms(plant, Kx, a)
+        except _Unverifiable as error:  # a property of the closed loop: retrying cannot help
+            raise SynthesisError(f"{method}: no verified gain for a = {a}: {error}") from None
         except ValueError as error:
             reasons.append(f"closed loop of the returned gain is not usable ({error})")
             continue

@@ -14,8 +14,9 @@ import numpy as np
 import scipy.linalg as sla
 
 __all__ = [
-    "StateSpace", "h2_norm", "hinf_norm", "hinf_norm_riccati", "AnisotropicNorm",
-    "anisotropic_norm", "mean_anisotropy", "worst_case_filter", "frequency_response",
+    "StateSpace", "h2_norm", "hinf_norm", "hinf_norm_riccati", "riccati_disagrees",
+    "AnisotropicNorm", "anisotropic_norm", "mean_anisotropy", "worst_case_filter",
+    "frequency_response",
 ]
 
 
@@ -123,44 +124,77 @@ def h2_norm(sys: StateSpace) -> float:
     return math.sqrt(max(float(np.sum((sys.C @ W) * sys.C) + np.sum(sys.D ** 2)), 0.0))
 
 
-def _bilinear(sys: StateSpace) -> tuple[np.ndarray, ...]:
-    """Continuous realisation of F((1 + s)/(1 - s)): same H-inf norm, j w <-> theta = 2 atan w."""
-    n = sys.n
-    inv = np.linalg.inv(sys.A + np.eye(n))  # stable: no eigenvalue at -1
-    Ac = inv @ (sys.A - np.eye(n))
-    Bc = math.sqrt(2.0) * inv @ sys.B
-    Cc = math.sqrt(2.0) * sys.C @ inv
-    Dc = sys.D - sys.C @ inv @ sys.B
-    return Ac, Bc, Cc, Dc
+def _symplectic_pencil(sys: StateSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(M0, M1, E): gamma is a singular value of F(e^{j theta}) iff z = e^{j theta} is an
+    eigenvalue of the pencil (M0 + gamma^-2 M1, E).
+
+    With F~(z) = F(1/z)' the adjoint, gamma^2 w = F~ F w reads, in v = (x, xi, w) (state,
+    adjoint state, input):
+
+        z [I 0 0; 0 -A' 0; 0 -B' 0] v = ([A 0 B; 0 -I 0; 0 0 -I]
+                                          + [0 0 0; C'C 0 C'D; D'C 0 D'D] / gamma^2) v.
+
+    Nothing is inverted: neither (gamma^2 I - D'D), singular at theta = pi as gamma -> ||D||
+    in the Hamiltonian of the bilinear transform (which lost the crossings near Nyquist and
+    missed those peaks, issue 15), nor A (finite impulse responses)."""
+    n, m = sys.n, sys.m
+    CtC, DtD, DtC, _ = sys.products
+    N = 2 * n + m
+    M0, M1, E = np.zeros((N, N)), np.zeros((N, N)), np.zeros((N, N))
+    M0[:n, :n], M0[:n, 2 * n:] = sys.A, sys.B
+    M0[n:, n:] = -np.eye(n + m)
+    M1[n:2 * n, :n] = CtC
+    if DtC is not None:
+        M1[n:2 * n, 2 * n:], M1[2 * n:, :n], M1[2 * n:, 2 * n:] = DtC.T, DtC, DtD
+    E[:n, :n] = np.eye(n)
+    E[n:2 * n, n:2 * n], E[2 * n:, n:2 * n] = -sys.A.T, -sys.B.T
+    return M0, M1, E
 
 
-def _imaginary_axis_frequencies(Ac: np.ndarray, Bc: np.ndarray, Cc: np.ndarray, Dc: np.ndarray,
-                                gamma: float) -> np.ndarray:
-    """w >= 0 where gamma is a singular value of Gc(j w): imaginary eigenvalues of the
-    Hamiltonian (Bruinsma and Steinbuch 1990)."""
-    m, p = Bc.shape[1], Cc.shape[0]
-    R = Dc.T @ Dc - gamma ** 2 * np.eye(m)
-    S = Dc @ Dc.T - gamma ** 2 * np.eye(p)
-    RiDC = np.linalg.solve(R, Dc.T @ Cc)
-    RiB = np.linalg.solve(R, Bc.T)
-    H = np.vstack([np.hstack([Ac - Bc @ RiDC, -gamma * Bc @ RiB]),
-                   np.hstack([gamma * Cc.T @ np.linalg.solve(S, Cc), -Ac.T + Cc.T @ Dc @ RiB])])
-    eig = np.linalg.eigvals(H)
-    scale = max(1.0, float(np.abs(eig).max()))
-    on_axis = np.abs(eig.real) < 1e-9 * scale
-    return np.sort(np.abs(eig.imag[on_axis]))
+# Relative distance from the unit circle within which a pencil eigenvalue counts as a
+# crossing. Two crossings delta apart (a peak barely above gamma) leave the circle by ~1e-16 /
+# delta under rounding; an extra, wrong crossing only costs one more evaluation of sigma_max.
+_CIRCLE_TOL = 1e-6
+_ggev = sla.get_lapack_funcs("ggev", (np.zeros((1, 1)),))
 
 
-def hinf_norm(sys: StateSpace, rtol: float = 1e-10) -> tuple[float, float]:
-    """(||F||_inf, theta_peak): Bruinsma-Steinbuch on the bilinear transform.
+def _unit_circle_crossings(pencil: tuple[np.ndarray, np.ndarray, np.ndarray],
+                           gamma: float) -> np.ndarray:
+    """theta in [0, pi] where gamma is a singular value of F(e^{j theta}), sorted: the
+    unit-circle eigenvalues of the symplectic pencil (QZ, LAPACK ggev)."""
+    M0, M1, E = pencil
+    alphar, alphai, beta, *_, info = _ggev(M0 + M1 / gamma ** 2, E, compute_vl=0, compute_vr=0)
+    if info != 0:
+        raise ValueError(f"hinf_norm: QZ of the symplectic pencil failed (LAPACK info {info})")
+    alpha = alphar + 1j * alphai
+    # |alpha| = |beta| (1 +- tol): z = alpha / beta on the circle; beta = 0 (infinite) drops out
+    on_circle = np.abs(np.abs(alpha) - np.abs(beta)) <= _CIRCLE_TOL * np.abs(beta)
+    return np.sort(np.abs(np.angle(alpha[on_circle] * np.sign(beta[on_circle]))))
 
-    The value is a singular value attained at theta_peak (a lower bound); the Hamiltonian
-    test at (1 + 2 rtol) times it finds no crossing, so nothing exceeds it by more.
+
+def hinf_norm(sys: StateSpace, rtol: float = 1e-12) -> tuple[float, float]:
+    """(||F||_inf, theta_peak): Bruinsma-Steinbuch iteration on the symplectic pencil.
+
+    The value is a singular value attained at theta_peak (a lower bound); the pencil at
+    (1 + 2 rtol) times it has no crossing that encloses a higher value, so nothing exceeds it
+    by more, down to what rounding resolves: two crossings closer than ~1e-10 rad (a peak of
+    half-width w less than ~(1e-10 / w)^2 above that level) are not told apart. Each step
+    evaluates sigma_max in the middle of every interval between consecutive crossings and of
+    the end intervals [0, first] and [last, pi] (issue 15: a peak before the first or after
+    the last crossing is never skipped, even if rounding loses a crossing near 0 or pi).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> lowpass = StateSpace(np.array([[0.5]]), np.array([[1.0]]), np.array([[0.5]]),
+    ...                      np.array([[0.0]]))
+    >>> value, theta = hinf_norm(lowpass)   # 0.5 / |1 - 0.5| at theta = 0
+    >>> round(value, 12), theta
+    (1.0, 0.0)
     """
     sys.require_stable()
     if sys.m == 0 or sys.p == 0:
         return 0.0, 0.0
-    Ac, Bc, Cc, Dc = _bilinear(sys)
     # start from 0, pi and the angles of the poles, where lightly damped peaks sit; if F
     # vanishes there, n + 1 points in (0, pi) cannot all be zeros of F unless F = 0
     candidates = np.concatenate([[0.0, math.pi], np.abs(np.angle(sys.poles))])
@@ -172,16 +206,17 @@ def hinf_norm(sys: StateSpace, rtol: float = 1e-10) -> tuple[float, float]:
             return 0.0, 0.0
     best = int(np.argmax(values))
     lower, theta_peak = float(values[best]), float(candidates[best])
+    pencil = _symplectic_pencil(sys)
     for _ in range(50):
         gamma = (1.0 + 2.0 * rtol) * lower
-        omegas = _imaginary_axis_frequencies(Ac, Bc, Cc, Dc, gamma)
-        if omegas.size == 0:
+        crossings = _unit_circle_crossings(pencil, gamma)
+        if crossings.size == 0:
             break
-        mids = 0.5 * (omegas[:-1] + omegas[1:]) if omegas.size > 1 else omegas
-        thetas = 2.0 * np.arctan(mids)
+        edges = np.concatenate([[0.0], crossings, [math.pi]])
+        thetas = 0.5 * (edges[:-1] + edges[1:])
         values = _sigma_max(sys, thetas)
         best = int(np.argmax(values))
-        if values[best] <= gamma:  # crossings without a higher peak between them: rounding
+        if values[best] <= gamma:  # crossings without a higher value between them: rounding
             break
         lower, theta_peak = float(values[best]), float(thetas[best])
     else:
@@ -198,6 +233,17 @@ def _bounded_real_holds(sys: StateSpace, gamma: float) -> bool:
     if np.linalg.norm(sys.D, 2) >= gamma:
         return False
     return _riccati_point(sys, gamma ** -2) is not None
+
+
+def riccati_disagrees(sys: StateSpace, value: float, rtol: float) -> float | None:
+    """None if the bounded-real Riccati test confirms ||F||_inf = value to rtol: it holds at
+    value (1 + rtol) and fails at value (1 - rtol), the two ends of the band a Riccati
+    bisection would have to end in. Otherwise the bisection's value (hinf_norm_riccati),
+    which then differs from ``value``: the cross-check of a pencil value (issue 15)."""
+    if _bounded_real_holds(sys, value * (1.0 + rtol)) and not _bounded_real_holds(
+            sys, value * (1.0 - rtol)):
+        return None
+    return hinf_norm_riccati(sys)
 
 
 def hinf_norm_riccati(sys: StateSpace, rtol: float = 1e-10) -> float:

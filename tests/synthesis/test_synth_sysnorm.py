@@ -159,9 +159,15 @@ def test_unresolvable_level_is_reported_as_interval() -> None:
     assert low >= anisotropic_norm(sys, 5.0).value
     with pytest.raises(ValueError, match="a: 500"):
         worst_case_filter(sys, 500.0)
-    # when the bracket is narrower than 1e-9 the level counts as resolved
-    narrow = anisotropic_norm(SYSTEMS[2], 500.0)
+    # when the bracket is narrower than 1e-9 the level counts as resolved: here |F| varies by
+    # 2e-5 over the circle (1 + 1e-5 / (z - 0.5)), so N(q) is within 1e-9 of ||F||_inf long
+    # before double precision gives out. (SYSTEMS[2] used to be this case only because its
+    # H-infinity norm was 4e-12 low: the level solver then accepted Riccati solutions past the
+    # true end of the q interval, issue 15.)
+    flat = StateSpace(np.array([[0.5]]), np.ones((1, 1)), np.array([[1e-5]]), np.ones((1, 1)))
+    narrow = anisotropic_norm(flat, 500.0)
     assert narrow.resolved and narrow.upper - narrow.value <= 1e-9 * narrow.value
+    assert narrow.upper == pytest.approx(1.0 + 2e-5, rel=1e-14)   # |F(1)| = 1 + 1e-5 / 0.5
 
 
 def test_unstable_system_is_rejected() -> None:
