@@ -162,3 +162,34 @@ def test_tracking_gain_for_a_plant_that_needs_input_at_rest(method: str) -> None
     A_cl = plant.A + plant.B @ result.Kx
     dc = plant.C @ np.linalg.solve(np.eye(2) - A_cl, plant.B @ result.Kr)
     np.testing.assert_allclose(dc, [[1.0]], atol=1e-10)
+
+
+def test_hinf_pencil_and_riccati_are_cross_checked(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A pencil value the Riccati test does not confirm fails verification at once, with
+    both values in the message; on the paper plant the two agree to HINF_AGREEMENT."""
+    from synthesis import statefbk
+    plant = paper_plant()
+    cl = closed_loop(plant, hinf_design(plant).Kx)
+    value = hinf_norm(cl)[0]
+    assert abs(hinf_norm_riccati(cl) - value) <= statefbk.HINF_AGREEMENT * value
+    calls = []
+
+    def disagreeing(sys, pencil: float, rtol: float) -> float:
+        calls.append(rtol)
+        return 1.01 * pencil
+    monkeypatch.setattr(statefbk, "riccati_disagrees", disagreeing)
+    with pytest.raises(SynthesisError, match=r"^hinf: no verified gain for a = 0.25: the closed "
+                       r"loop's H-infinity norm is not confirmed: symplectic pencil "
+                       r"(\S+), Riccati bisection (\S+) \(relative 1.00e-02, required <= 1e-06\)$"):
+        hinf_design(plant)
+    assert calls == [statefbk.HINF_AGREEMENT]   # not retried: the closed loop is the problem
+
+
+@pytest.mark.parametrize(("method", "a"), [("h2", 40.0), ("hinf", 500.0), ("anisotropic", 40.0)])
+def test_unresolved_anisotropic_norm_is_never_a_silent_pass(method: str, a: float) -> None:
+    """Where the closed loop's anisotropic norm is only known as an interval, every design
+    (each reports it at its a; the anisotropic one is verified by it) says so."""
+    design_of = {"h2": h2_design, "hinf": hinf_design, "anisotropic": anisotropic_design}
+    with pytest.raises(SynthesisError, match=rf"^{method}: no verified gain for a = {a}: a: "
+                       rf"{a} is too large .* unresolved, it lies in \[\S+, \S+\]"):
+        design_of[method](paper_plant(), a)
