@@ -199,7 +199,7 @@ def _build(method: str, n: int, mu: int, mw: int, mz: int) -> _Problem:
             # eq. (31) (D = 0, ERRATA 4): Psi <= eta I - Bw' Pi^{-1} Bw, i.e. (29)
             _sym(cp.bmat([[eta * np.eye(mw) - Psi, d["Bw"].T], [d["Bw"], Pi]])) >> 0,
             Psi >> 0,                                                            # eq. (33)
-            # (det Psi)^{1/m} >= t (THEORY.md conic form), Z lower triangular
+            # (det Psi)^{1/m} >= t (docs/theory.md conic form), Z lower triangular
             _sym(cp.bmat([[Psi, Zl], [Zl.T, cp.diag(cp.diag(Zl))]])) >> 0,
             t <= cp.geo_mean(cp.diag(Zl)),  # exact SOC tower for rational weights 1/m
         ]
@@ -223,7 +223,7 @@ def _closed_loop_norms(plant: GeneralisedPlant, Kx: np.ndarray, a: float) -> dic
     - H-infinity by the symplectic pencil, confirmed by the bounded-real Riccati test to
       HINF_AGREEMENT, else _Unverifiable with both values (pencil, Riccati bisection);
     - the anisotropic norm at a resolved (``AnisotropicNorm.resolved``), else _Unverifiable
-      with its interval: beyond double precision (THEORY.md) it is only known to lie there.
+      with its interval: beyond double precision (docs/theory.md) it is only known to lie there.
     ValueError (e.g. an unstable closed loop) if a norm does not exist."""
     cl = closed_loop(plant, Kx)
     hinf = hinf_norm(cl)[0]

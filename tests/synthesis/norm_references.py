@@ -104,7 +104,7 @@ def h2_by_impulse_response(sys: StateSpace, tail: float = 1e-10) -> float:
 
 
 class WorstCaseSpectrum:
-    """The anisotropic norm by quadrature over the unit circle (THEORY.md: G G* =
+    """The anisotropic norm by quadrature over the unit circle (docs/theory.md: G G* =
     (I - q F*F)^{-1}). With lambda_i(theta) the m eigenvalues of F*F and means over theta:
 
         P(q)   = mean sum_i 1 / (1 - q lambda_i)                 (power of the input)
