@@ -169,9 +169,11 @@ def _anisotropic_limits_property(sys: StateSpace) -> None:
         assert high - low <= 1e-9 * low or not r.resolved
         # an unresolved level is an interval: ||F||_a >= ||F||_b >= low(b) for every b < a
         assert max(lows[:k + 1]) <= high * (1 + 1e-9), (k, lows, high)
+    # approaching ||F||_inf: by large a at most 1 % of the gap at a = 0 is left (a lower
+    # bound's gap where a is unresolved, as early as a = 5 next to a pole at 0.999)
     gaps = [hinf - low for low in lows]
-    assert gaps[-1] <= gaps[5] <= gaps[0]
-    assert gaps[-1] <= 1e-3 * hinf
+    assert gaps[-1] <= gaps[5] < gaps[0]
+    assert gaps[-1] <= 1e-2 * gaps[0]
 
 
 test_anisotropic_limits, test_anisotropic_limits_slow = \
@@ -179,8 +181,13 @@ test_anisotropic_limits, test_anisotropic_limits_slow = \
 
 
 def _worst_case_filter_property(sys: StateSpace, a: float) -> None:
-    """White noise through G has mean anisotropy a and power gain ||F||_a through F."""
+    """White noise through G has mean anisotropy a and power gain ||F||_a through F; where
+    ||F||_a is not resolved there is no filter, and worst_case_filter says so."""
     norm = anisotropic_norm(sys, a)
+    if not norm.resolved:
+        with pytest.raises(ValueError, match=f"a: {a} is beyond the mean anisotropy"):
+            worst_case_filter(sys, a)
+        return
     G = worst_case_filter(sys, a)
     assert mean_anisotropy(G) == pytest.approx(a, rel=1e-7)
     assert h2_norm(sys.series(G)) / h2_norm(G) == pytest.approx(norm.value, rel=1e-8)
