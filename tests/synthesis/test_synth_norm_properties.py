@@ -169,11 +169,15 @@ def _anisotropic_limits_property(sys: StateSpace) -> None:
         assert high - low <= 1e-9 * low or not r.resolved
         # an unresolved level is an interval: ||F||_a >= ||F||_b >= low(b) for every b < a
         assert max(lows[:k + 1]) <= high * (1 + 1e-9), (k, lows, high)
-    # approaching ||F||_inf: by large a at most 1 % of the gap at a = 0 is left (a lower
-    # bound's gap where a is unresolved, as early as a = 5 next to a pole at 0.999)
+    # approaching ||F||_inf: at a = 100 at most 1 % of the gap at a = 0 is left, or the level
+    # is unresolved and its interval reaches ||F||_inf (next to a pole at 0.999 with m > p
+    # the level solver stops resolving as early as a = 5, its lower bound 1 % below)
     gaps = [hinf - low for low in lows]
     assert gaps[-1] <= gaps[5] < gaps[0]
-    assert gaps[-1] <= 1e-2 * gaps[0]
+    if results[-1].resolved:
+        assert gaps[-1] <= 1e-2 * gaps[0]
+    else:
+        assert results[-1].upper == pytest.approx(hinf, rel=1e-12)
 
 
 test_anisotropic_limits, test_anisotropic_limits_slow = \
