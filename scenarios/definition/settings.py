@@ -20,7 +20,8 @@ from robot.plant import INTEGRATORS
 from scenarios.definition.checks import check_finite_at_least, check_positive
 from scenarios.definition.disturbances import NoiseSettings
 from scenarios.definition.tables import did_you_mean, from_table
-from scenarios.definition.trajectory import STrajectory
+from scenarios.definition.trajectory import STrajectory, Trajectory, trajectory_from_table
+from scenarios.definition.trajectory.torque import check_torque
 
 DATA = Path(__file__).parent / "data"
 CONTROLLERS = ("mpc", "mpc-tuned", "h2", "hinf", "anisotropic")
@@ -143,10 +144,10 @@ class Scenario:
     name: str
     description: str = ""
     seed: int = 0
-    repeat: int = 1   # traversals of the S, forward and back alternately (long runs)
+    repeat: int = 1   # traversals of the trajectory, forward and back alternately (long runs)
     baseline: str = ""  # a scenario this one claims to improve on (e.g. paper-best vs paper-identical)
     timing: TimingSettings = TimingSettings()
-    trajectory: STrajectory = STrajectory()
+    trajectory: Trajectory = STrajectory()  # any kind of scenarios.definition.trajectory.KINDS
     noise: NoiseSettings = NoiseSettings()
     robot: SlideParameters = SlideParameters()
     controllers: ControllerSettings = ControllerSettings()
@@ -176,11 +177,11 @@ class Scenario:
             if end > self.duration + 1e-12:
                 raise ValueError(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
                                  f"allowed within [0, {self.duration:g}] s")
-        if self.controllers.mpc_tuned.nominal_error_std == 0.0 and self.noise.measurement_std == 0.0:
-            raise ValueError("controllers.mpc_tuned.nominal_error_std: must be > 0 when "
-                             "noise.measurement_std is 0 (nothing to derive it from)")
         try:
+            self.trajectory.check_period(self.timing.Ts)
             self.trajectory.check_reach(self.robot)
+            check_torque(self.trajectory, self.robot, self.timing.Ts, self.limits.max_torque,
+                         "limits.max_torque")
         except ValueError as error:
             raise ValueError(f"trajectory: {error}") from None
 
@@ -189,13 +190,16 @@ class Scenario:
         return self.repeat * self.trajectory.duration
 
 
-def scenario_from_dict(table: dict, source: str) -> Scenario:
-    """A Scenario from a parsed TOML document (``source`` names it in errors)."""
+def scenario_from_dict(table: dict, source: str, folder: Path = Path(".")) -> Scenario:
+    """A Scenario from a parsed TOML document (``source`` names it in errors; files it names,
+    such as a CSV trajectory, are relative to ``folder``)."""
     table = dict(table)
     controllers = table.get("controllers")
     if isinstance(controllers, dict):
         table["controllers"] = {key.replace("-", "_"): value for key, value in controllers.items()}
     try:
+        if isinstance(table.get("trajectory"), dict):
+            table["trajectory"] = trajectory_from_table(table["trajectory"], "scenario.trajectory", folder)
         return from_table(Scenario, table, "scenario")
     except ValueError as error:
         raise ValueError(f"{source}: {str(error).removeprefix('scenario.').removeprefix('scenario: ')}") from None
@@ -233,4 +237,4 @@ def load_scenario(name_or_path: str) -> Scenario:
         raise ValueError(f"{path}: not a UTF-8 text file (byte {error.start}: "
                          f"{error.object[error.start]:#04x})") from None
     table.setdefault("name", path.stem)
-    return scenario_from_dict(table, str(path))
+    return scenario_from_dict(table, str(path), path.parent)

@@ -72,6 +72,8 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
         if not isinstance(value, hint):
             raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
         return value
+    if isinstance(hint, type) and isinstance(value, hint):  # built already (a trajectory by its kind)
+        return value
     if dataclasses.is_dataclass(hint):
         return from_table(hint, value, where)
     raise TypeError(f"unsupported settings annotation {hint!r} at {where}")

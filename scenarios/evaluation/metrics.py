@@ -39,13 +39,10 @@ def _rms(values: np.ndarray) -> float:
 
 
 def transition_mask(log: RunLog) -> np.ndarray:
-    """Steps within TRANSITION_HALF_WIDTH_S of a segment change: a mark passed while the
-    reference moves (the start from rest and the final stop are not segment changes)."""
-    if log.steps < 2:
-        return np.zeros(log.steps, dtype=bool)
-    speed = np.hypot(*np.gradient(log.reference[:, :2], log.t, axis=0).T)
-    moving = [m for m, _ in log.marks if np.interp(m, log.t, speed) > 1e-3 * speed.max()]
-    windows = [(m - TRANSITION_HALF_WIDTH_S, m + TRANSITION_HALF_WIDTH_S) for m in moving]
+    """Steps within TRANSITION_HALF_WIDTH_S of a segment change, as the reference declares
+    them (``ReferenceSamples.changes``: for the S its line-arc joins, for waypoints each
+    intermediate waypoint; the start from rest and the final stop are not changes)."""
+    windows = [(m - TRANSITION_HALF_WIDTH_S, m + TRANSITION_HALF_WIDTH_S) for m in log.changes]
     return in_windows(log.t, windows)
 
 

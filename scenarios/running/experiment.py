@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from robot import MovingSlide
-from scenarios.simulation.build import build_controller, check_controller_name
+from scenarios.simulation.build import build_controller, check_buildable
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.simulation.loop import simulate
 from scenarios.evaluation.metrics import run_metrics
@@ -80,7 +80,7 @@ def _sigint_deferred() -> Iterator[list[int]]:
 def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) -> RunOutcome:
     """Simulate ``controller`` on ``scenario`` with ``seed``; record to ``out`` if given (its
     folder is created; ValueError before any work if it cannot be written)."""
-    check_controller_name(controller)
+    check_buildable(controller, scenario)
     if out is not None:
         folder = Path(out).parent
         try:
@@ -115,6 +115,8 @@ def compare(scenario: Scenario, seed: int, folder: Path | None,
     Stops after the first interrupted run; ``progress(name, outcome)`` is called after each
     (also for a run whose recording was being written when Ctrl-C came: then it re-raises).
     """
+    for name in controllers:
+        check_buildable(name, scenario)
     outcomes: dict[str, RunOutcome] = {}
     for name in controllers:
         try:

@@ -17,8 +17,19 @@ def check_controller_name(name: str) -> str:
     return name
 
 
-def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Controller:
+def check_buildable(name: str, scenario: Scenario) -> str:
+    """ValueError before any work if the scenario lacks a setting this controller needs: the
+    tuned MPC's nominal prediction-error std comes from the measurement noise unless given."""
     check_controller_name(name)
+    if (name == "mpc-tuned" and scenario.controllers.mpc_tuned.nominal_error_std == 0.0
+            and scenario.noise.measurement_std == 0.0):
+        raise ValueError("controllers.mpc_tuned.nominal_error_std: must be > 0 for mpc-tuned when "
+                         "noise.measurement_std is 0 (nothing to derive it from)")
+    return name
+
+
+def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Controller:
+    check_buildable(name, scenario)
     Ts = scenario.timing.Ts
     entries = scenario.controllers
     if name in ("mpc", "mpc-tuned"):

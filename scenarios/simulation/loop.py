@@ -135,8 +135,9 @@ def simulate(
         noise_std=(noise.level * max(scenario.noise.measurement_std, scenario.noise.process_std))[:done],
         loop_violation=violation[:done],
         marks=reference.marks,
-        noise_windows=scenario.noise.windows,
+        noise_windows=reference.noise_windows,
         status=status,
         wall_s=wall,
         extras={key: np.asarray(values[:done]) for key, values in extras.items()},
+        changes=reference.changes,
     )

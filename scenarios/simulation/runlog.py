@@ -26,11 +26,12 @@ class RunLog:
     u: np.ndarray                 # (N, 4) drive torques held over [t_k, t_k + Ts) [N m]
     noise_std: np.ndarray         # (N,) standard deviation of the noise active at step k
     loop_violation: np.ndarray    # (N,) loop-closure violation after the step [m]
-    marks: tuple[tuple[float, str], ...] = ()          # segment changes (time, label)
+    marks: tuple[tuple[float, str], ...] = ()          # segment starts and the stop (time, label)
     noise_windows: tuple[tuple[float, float], ...] = ()  # (start, end) of amplified noise [s]
     status: str = "completed"     # "completed", "diverged: <why>" or "interrupted"
     wall_s: float = 0.0           # wall time of the stepping loop
     extras: dict[str, np.ndarray] = field(default_factory=dict)  # controller-specific series, e.g. tuned q_y
+    changes: tuple[float, ...] = ()  # times the reference path's shape changes (ReferenceSamples.changes) [s]
 
     @property
     def steps(self) -> int:

@@ -71,9 +71,10 @@ def test_whole_path_in_reach_far_from_singularities(ref):
 
 
 def test_segment_out_of_reach_is_named():
-    with pytest.raises(ValueError, match=r"segment 'arc 1' passes .*singularity margin 0.\d+, allowed >= 0.2"):
+    with pytest.raises(ValueError, match=r"^s trajectory at t = \d\.\d{3} s \(segment 'arc 1'\), pose \(x, y, psi\) = "
+                                         r"\(0.1\d+ m, .* rad\): singularity margin 0.\d+, allowed >= 0.2$"):
         STrajectory(centre_x=0.068)
-    with pytest.raises(ValueError, match=r"segment 'line 1': pose y = \[.*\] is out of reach"):
+    with pytest.raises(ValueError, match=r"at t = 0.000 s \(segment 'line 1'\), .*: pose y = \[.*\] is out of reach"):
         STrajectory(centre_x=-0.2)
 
 
