@@ -43,7 +43,7 @@ class BadInput:
 CASES: tuple[BadInput, ...] = (
     # scenario name or file
     BadInput("unknown-name", ("unknown scenario 'paper-bst'", "did you mean 'paper-best'",
-                              "shipped: paper-best, paper-identical"),
+                              "shipped: csv-demo, paper-best, paper-identical, waypoints-demo"),
              argv=("run", "paper-bst", "--controller", "h2")),
     BadInput("missing-file", ("scenario file", "missing.toml'", "does not exist"),
              argv=("run", "{tmp}/missing.toml", "--controller", "h2")),
@@ -123,10 +123,10 @@ CASES: tuple[BadInput, ...] = (
     BadInput("limits-negative", ("limits: max_torque", "must be a finite number > 0", "got -1.0"),
              toml="[limits]\nmax_torque = -1.0\n"),
     # trajectory and robot
-    BadInput("trajectory-out-of-reach", ("trajectory: S trajectory segment 'line 1'", "out of reach",
+    BadInput("trajectory-out-of-reach", ("trajectory: s trajectory at t = 0.000 s (segment 'line 1')", "out of reach",
                                          "|cos(theta2)| = 3.19", "allowed < 1"),
              toml="[trajectory]\ncentre_x = 0.3\n"),
-    BadInput("trajectory-near-singular", ("trajectory: S trajectory segment 'line 1'",
+    BadInput("trajectory-near-singular", ("trajectory: s trajectory at t = 0.000 s (segment 'line 1')",
                                           "singularity margin 0.142", "allowed >= 0.2"),
              toml=NEAR_SINGULAR),
     BadInput("ramp-too-long", ("trajectory: ramp = 5.0", "must lie in (0, motion / 2 = 4.0] s"),
@@ -136,7 +136,7 @@ CASES: tuple[BadInput, ...] = (
              toml="[robot]\ncrank_length = 0.05\ndistal_length = 0.05\n"),
     BadInput("robot-mass-negative", ("robot: platform_mass = -1.0", "must lie in (0.0, inf)"),
              toml="[robot]\nplatform_mass = -1.0\n"),
-    BadInput("baseline-unknown", ("baseline = 'nope'", "unknown scenario 'nope'", "shipped: paper-best"),
+    BadInput("baseline-unknown", ("baseline = 'nope'", "unknown scenario 'nope'", "shipped: csv-demo, paper-best"),
              toml='baseline = "nope"\n', argv=("compare", "{toml}", "--out", "{tmp}")),
     # command-line options
     BadInput("controller-case", ("controller 'H2' is unknown", "did you mean 'h2'",

@@ -75,8 +75,8 @@ def test_console_script_in_real_processes(tmp_path: Path) -> None:
     assert lines["toml-nan"] == [
         f"moving-slide: error: {broken}: noise: measurement_std: must be a finite number >= 0, got nan"]
     assert lines["near-singular"] == [
-        f"moving-slide: error: {near}: trajectory: S trajectory segment 'line 1' passes "
-        "[-0.048  -0.1229] with singularity margin 0.142, allowed >= 0.2"]
+        f"moving-slide: error: {near}: trajectory: s trajectory at t = 0.000 s (segment 'line 1'), "
+        "pose (x, y, psi) = (-0.0480 m, -0.1229 m, 0.0000 rad): singularity margin 0.142, allowed >= 0.2"]
     assert all(out == "" for out, _ in errors.values())
 
 

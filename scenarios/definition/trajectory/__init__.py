@@ -26,8 +26,8 @@ KINDS: dict[str, type[Trajectory]] = {
     "line": LineTrajectory,
 }
 
-__all__ = ["KINDS", "ReferenceSamples", "Trajectory", "STrajectory", "WaypointsTrajectory",
-           "CsvTrajectory", "CircleTrajectory", "LineTrajectory", "trajectory_from_table"]
+__all__ = ["KINDS", "CircleTrajectory", "CsvTrajectory", "LineTrajectory", "ReferenceSamples",
+           "STrajectory", "Trajectory", "WaypointsTrajectory", "trajectory_from_table"]
 
 
 def trajectory_from_table(table: dict[str, Any], where: str, folder: Path) -> Trajectory:

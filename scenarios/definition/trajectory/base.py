@@ -13,7 +13,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, Self
 
 import numpy as np
 
@@ -22,7 +22,6 @@ from robot.parameters import SlideParameters
 from scenarios.definition.tables import from_table
 
 CHECK_STEP_S = 0.01  # time step of the reach checks along the path [s]
-T = TypeVar("T", bound="Trajectory")
 
 
 @dataclass(frozen=True)
@@ -103,7 +102,7 @@ class Trajectory(ABC):
         _check_reach(self, params)
 
     @classmethod
-    def from_table(cls: type[T], table: dict[str, Any], where: str, folder: Path) -> T:
+    def from_table(cls, table: dict[str, Any], where: str, folder: Path) -> Self:
         """The kind from its TOML table (without ``kind``); ``folder`` holds the scenario file."""
         return from_table(cls, table, where)
 

@@ -1,9 +1,10 @@
 """A recorded motion: a CSV file with the header ``t,x,y,psi`` (s, m, m, rad), one sample a
-line, followed through an interpolating cubic spline.
+line, followed through an interpolating quintic spline.
 
 The spline passes through every sample (no smoothing: the file is taken as the reference)
-and is clamped, i.e. its velocity is zero at the first and the last sample, so the platform
-starts and ends at rest; a cubic spline is C2, so the torques stay finite. The samples must
+and its velocity and acceleration are zero at the first and the last sample, so the
+platform starts and ends at rest without a jump in acceleration; a quintic spline is C4, so
+the reference is C2 throughout (rests included) and the torques stay finite. The samples must
 have strictly increasing times and be dense enough for the spline to follow the recorded
 motion and not invent its own between them: no gap longer than MAX_GAP_PERIODS control
 periods. The motion is preceded and followed by ``rest`` seconds at rest.
@@ -19,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import BSpline, make_interp_spline
 
 from scenarios.definition.tables import did_you_mean
 from scenarios.definition.trajectory.base import Trajectory, check_non_negative
@@ -66,9 +67,10 @@ class CsvTrajectory(Trajectory):
         return np.array(self.samples, dtype=float)
 
     @cached_property
-    def spline(self) -> CubicSpline:
+    def spline(self) -> BSpline:
         t = self.table[:, 0]
-        return CubicSpline(t - t[0], self.table[:, 1:], bc_type="clamped")
+        at_rest = [(1, np.zeros(3)), (2, np.zeros(3))]
+        return make_interp_spline(t - t[0], self.table[:, 1:], k=5, bc_type=(at_rest, at_rest))
 
     @property
     def motion(self) -> float:

@@ -44,7 +44,7 @@ class WaypointsTrajectory(Trajectory):
         if len(self.points) < 2:
             raise ValueError(f"points: must list at least 2 waypoints [x, y, psi], got {len(self.points)}")
         for i, point in enumerate(self.points):
-            for axis, value in zip("x y psi".split(), point):
+            for axis, value in zip(("x", "y", "psi"), point):
                 check_finite(f"points[{i}].{axis}", value)
         check_positive("max_speed", self.max_speed, "m/s")
         check_positive("max_angular_speed", self.max_angular_speed, "rad/s")
