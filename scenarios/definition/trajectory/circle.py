@@ -8,12 +8,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from scenarios.definition.trajectory.base import Trajectory, check_finite, check_positive
-from scenarios.definition.trajectory.ramped import check_ramped, progress, ramped_marks
+from scenarios.definition.trajectory.base import check_finite, check_positive
+from scenarios.definition.trajectory.ramped import RampedTrajectory
 
 
 @dataclass(frozen=True)
-class CircleTrajectory(Trajectory):
+class CircleTrajectory(RampedTrajectory):
     """Circle of ``radius`` [m] about (centre_x, centre_y), from the angle ``start_deg``.
 
     Examples
@@ -41,14 +41,10 @@ class CircleTrajectory(Trajectory):
             check_finite(name, getattr(self, name))
         if not (math.isfinite(self.revolutions) and self.revolutions != 0.0):
             raise ValueError(f"revolutions = {self.revolutions!r}: must be finite and non-zero")
-        check_ramped(self.rest, self.motion, self.ramp)
-
-    @property
-    def duration(self) -> float:
-        return 2 * self.rest + self.motion
+        self.check_timing()
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        p, pd, pdd = progress(t, self.rest, self.motion, self.ramp)
+        p, pd, pdd = self.progress(t)
         turn = 2 * math.pi * self.revolutions
         theta, w, wd = math.radians(self.start_deg) + turn * p, turn * pd, turn * pdd
         c, s, r = np.cos(theta), np.sin(theta), self.radius
@@ -56,7 +52,3 @@ class CircleTrajectory(Trajectory):
         yd = np.column_stack((-r * s * w, r * c * w, self.psi_turn * pd))
         ydd = np.column_stack((-r * (c * w**2 + s * wd), r * (c * wd - s * w**2), self.psi_turn * pdd))
         return y, yd, ydd
-
-    @property
-    def marks(self) -> tuple[tuple[float, str], ...]:
-        return ramped_marks("circle", self.rest, self.motion)

@@ -7,14 +7,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from scenarios.definition.trajectory.base import Trajectory, check_finite
-from scenarios.definition.trajectory.ramped import check_ramped, progress, ramped_marks
+from scenarios.definition.trajectory.base import check_finite
+from scenarios.definition.trajectory.ramped import RampedTrajectory
 
 Pose = tuple[float, float, float]
 
 
 @dataclass(frozen=True)
-class LineTrajectory(Trajectory):
+class LineTrajectory(RampedTrajectory):
     """Line between two poses [m, m, rad].
 
     Examples
@@ -36,17 +36,9 @@ class LineTrajectory(Trajectory):
                 check_finite(f"{name}.{axis}", value)
         if tuple(self.start) == tuple(self.end):
             raise ValueError(f"end = {list(self.end)}: must differ from start")
-        check_ramped(self.rest, self.motion, self.ramp)
-
-    @property
-    def duration(self) -> float:
-        return 2 * self.rest + self.motion
+        self.check_timing()
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        p, pd, pdd = progress(t, self.rest, self.motion, self.ramp)
+        p, pd, pdd = self.progress(t)
         a, step = np.array(self.start), np.subtract(self.end, self.start)
         return a + p[:, None] * step, pd[:, None] * step, pdd[:, None] * step
-
-    @property
-    def marks(self) -> tuple[tuple[float, str], ...]:
-        return ramped_marks("line", self.rest, self.motion)

@@ -1,27 +1,37 @@
-"""Shared by the parametric kinds (circle, line): a normalised progress p(t) from 0 to 1 with
-the S's sin^2 speed ramps, so the motion starts and stops with continuous acceleration."""
+"""Shared by the kinds that move along their path with the S's sin^2 speed ramps (s, circle,
+line): at rest for ``rest`` seconds, in motion for ``motion`` seconds with a ramp of
+``ramp`` seconds at each end (so the acceleration is continuous), at rest again."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from scenarios.definition.trajectory.base import check_non_negative, check_positive
+from scenarios.definition.trajectory.base import Trajectory, check_non_negative, check_positive
 from scenarios.definition.trajectory.timelaw import ramp_progress
 
 
-def check_ramped(rest: float, motion: float, ramp: float) -> None:
-    check_non_negative("rest", rest, "s")
-    check_positive("motion", motion, "s")
-    check_positive("ramp", ramp, "s")
-    if not ramp <= motion / 2:
-        raise ValueError(f"ramp = {ramp!r}: must lie in (0, motion / 2 = {motion / 2}] s")
+class RampedTrajectory(Trajectory):
+    """A trajectory timed by ``rest``, ``motion`` and ``ramp`` (fields of the dataclass)."""
 
+    motion: float
+    ramp: float
 
-def progress(t: np.ndarray, rest: float, motion: float, ramp: float
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """p(t), p'(t), p''(t) with p = 0 before ``rest`` and 1 after ``rest + motion``."""
-    return ramp_progress(np.asarray(t, dtype=float), rest, motion, ramp, 1.0)
+    def check_timing(self) -> None:
+        check_non_negative("rest", self.rest, "s")
+        check_positive("motion", self.motion, "s")
+        check_positive("ramp", self.ramp, "s")
+        if not self.ramp <= self.motion / 2:
+            raise ValueError(f"ramp = {self.ramp!r}: must lie in (0, motion / 2 = {self.motion / 2}] s")
 
+    @property
+    def duration(self) -> float:
+        return 2 * self.rest + self.motion
 
-def ramped_marks(label: str, rest: float, motion: float) -> tuple[tuple[float, str], ...]:
-    return ((rest, label), (rest + motion, "stop"))
+    def progress(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """p(t), p'(t), p''(t) from p = 0 before the motion to p = 1 after it."""
+        return ramp_progress(np.asarray(t, dtype=float), self.rest, self.motion, self.ramp, 1.0)
+
+    @property
+    def marks(self) -> tuple[tuple[float, str], ...]:
+        """The motion's start (labelled with the kind) and its stop."""
+        return ((self.rest, self.kind), (self.rest + self.motion, "stop"))

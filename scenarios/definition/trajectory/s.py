@@ -22,8 +22,8 @@ from functools import cached_property
 import numpy as np
 
 from robot.parameters import SlideParameters
-from scenarios.definition.trajectory.base import Trajectory, check_finite, check_positive
-from scenarios.definition.trajectory.ramped import check_ramped
+from scenarios.definition.trajectory.base import check_finite, check_positive
+from scenarios.definition.trajectory.ramped import RampedTrajectory
 from scenarios.definition.trajectory.timelaw import ramp_progress, ramp_time_at
 
 
@@ -47,7 +47,7 @@ class Segment:
 
 
 @dataclass(frozen=True)
-class STrajectory(Trajectory):
+class STrajectory(RampedTrajectory):
     """Settings of the S [m, s, deg]; the default takes ~9 s and stays far from singularities.
 
     Examples
@@ -69,7 +69,7 @@ class STrajectory(Trajectory):
     def __post_init__(self) -> None:
         for name in ("radius", "line_length"):
             check_positive(name, getattr(self, name))
-        check_ramped(self.rest, self.motion, self.ramp)
+        self.check_timing()
         for name in ("centre_x", "centre_y", "tilt_deg"):
             check_finite(name, getattr(self, name))
         self.check_reach(SlideParameters())
@@ -86,10 +86,6 @@ class STrajectory(Trajectory):
                 ("line 2", (0.0, 2 * r), 0.0, l, 0.0))
         return tuple(Segment(label, centre + turn @ np.array(p), h + tilt, length, k)
                      for label, p, h, length, k in plan)
-
-    @property
-    def duration(self) -> float:
-        return 2 * self.rest + self.motion
 
     @property
     def length(self) -> float:
