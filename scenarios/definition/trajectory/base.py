@@ -21,7 +21,8 @@ from robot.kinematics import Kinematics
 from robot.parameters import SlideParameters
 from scenarios.definition.tables import from_table
 
-CHECK_STEP_S = 0.01  # time step of the reach checks along the path [s]
+CHECK_STEP_S = 0.01     # time step of the reach checks along the path [s] ...
+CHECK_POINTS_MAX = 20001  # ... at most this many poses (evenly spaced on traversals > 200 s)
 
 
 @dataclass(frozen=True)
@@ -98,7 +99,8 @@ class Trajectory(ABC):
 
     def check_reach(self, params: SlideParameters) -> None:
         """ValueError, in one line, at the first time the path leaves the robot's reach or its
-        singularity margin (checked every CHECK_STEP_S along the whole traversal)."""
+        singularity margin (checked every CHECK_STEP_S along the whole traversal, at most at
+        CHECK_POINTS_MAX times)."""
         _check_reach(self, params)
 
     @classmethod
@@ -111,7 +113,8 @@ class Trajectory(ABC):
 def _check_reach(trajectory: Trajectory, params: SlideParameters) -> None:
     """The first pose out of reach, else the pose of least margin if it is below the robot's."""
     kin = Kinematics(params)
-    t = np.linspace(0.0, trajectory.duration, max(2, math.ceil(trajectory.duration / CHECK_STEP_S) + 1))
+    points = min(max(2, math.ceil(trajectory.duration / CHECK_STEP_S) + 1), CHECK_POINTS_MAX)
+    t = np.linspace(0.0, trajectory.duration, points)
     poses = trajectory.evaluate(t)[0]
     margins = np.empty(t.size)
     for k, pose in enumerate(poses):
