@@ -72,7 +72,7 @@ class STrajectory(RampedTrajectory):
         self.check_timing()
         for name in ("centre_x", "centre_y", "tilt_deg"):
             check_finite(name, getattr(self, name))
-        self.check_reach(SlideParameters())
+        # reach and singularity margin depend on the robot: the scenario checks them with its own
 
     @cached_property
     def segments(self) -> tuple[Segment, ...]:

@@ -11,13 +11,13 @@ import re
 import numpy as np
 import pytest
 
-from robot import MovingSlide, MujocoPlant, SlideParameters
+from robot import MovingSlide, MujocoPlant, PlantDifferences, SlideParameters
 from robot.kinematics import Kinematics
 from scenarios.definition.reference import scenario_reference
 from scenarios.definition.settings import load_scenario, scenario_from_dict, shipped_scenarios
 from scenarios.definition.trajectory import (
     CircleTrajectory, CsvTrajectory, LineTrajectory, STrajectory, WaypointsTrajectory)
-from scenarios.definition.trajectory.torque import feedforward_torques, peak_torque_estimate
+from scenarios.definition.effort import drive_torques, needed_torque
 
 WAYPOINTS = {"kind": "waypoints", "points": [[0.0, 0.0, 0.0], [0.03, 0.01, 0.1], [0.0, 0.03, -0.05]],
              "max_speed": 0.02, "max_angular_speed": 0.2}
@@ -88,18 +88,16 @@ def test_a_path_near_a_singularity_names_its_worst_pose_against_the_scenario_rob
     assert t == pytest.approx(times[int(np.argmin(margins))], abs=0.011)   # the worst pose, to the check's step
 
 
-def test_the_torque_estimate_drives_mujoco_along_the_path():
-    """Independent check of u = pinv(g) (y'' - f): MuJoCo, fed these torques open loop from
-    the path's start, follows the line to 1 um and 10 urad, against 22 mm and 0.1 rad without
-    them (the plant is MuJoCo's MJCF model, not the Pinocchio one the torques come from)."""
+def test_the_torques_of_a_turning_path_drive_mujoco_along_it():
+    """The torque check's inverse dynamics (scenarios.definition.effort, eq. 36) on a path
+    whose psi turns: MuJoCo, fed these torques open loop from the path's start, follows the
+    line to 1 um and 10 urad, against 22 mm and 0.1 rad without them (the plant is MuJoCo's
+    MJCF model, not the Pinocchio one the torques come from)."""
     line = LineTrajectory(start=(0.0, 0.0, 0.0), end=(0.02, 0.01, 0.1), rest=0.0, motion=1.0, ramp=0.5)
     Ts = 0.001
     ref = line.sample(Ts)
     slide = MovingSlide()
-    u = feedforward_torques(slide.params, ref)
-    for y, yd, ydd, uk in zip(ref.y[::50], ref.yd[::50], ref.ydd[::50], u[::50]):   # g u = y'' - f
-        f, g = slide.dynamics(y, yd)
-        assert np.allclose(g @ uk, ydd - f, atol=1e-12)
+    u = drive_torques(slide.params, PlantDifferences(), ref)[0]
     plant = MujocoPlant(slide, control_period=Ts, timestep=Ts, integrator="rk4")
     plant.reset(ref.y[0], ref.yd[0])
     worst = np.zeros(2)
@@ -108,21 +106,25 @@ def test_the_torque_estimate_drives_mujoco_along_the_path():
         error = plant.state()[0] - ref.y[k + 1]
         worst = np.maximum(worst, (np.linalg.norm(error[:2]), abs(error[2])))
     assert worst[0] < 1e-6 and worst[1] < 1e-5
-    peak = peak_torque_estimate(slide.params, ref)
-    assert peak.torque == pytest.approx(np.abs(u).max()) and 1 <= peak.drive <= 4
 
 
-def test_a_path_needing_more_torque_than_the_limit_is_refused_with_the_peak():
+@pytest.mark.parametrize("repeat", [1, 2])
+def test_a_path_needing_more_torque_than_the_limit_says_when_and_where(repeat):
     fast = {**WAYPOINTS, "max_speed": 0.5}
-    reference = WaypointsTrajectory(points=tuple(map(tuple, WAYPOINTS["points"])), max_speed=0.5,
-                                    max_angular_speed=0.2).sample(0.01)
-    peak = peak_torque_estimate(SlideParameters(), reference)
+    trajectory = WaypointsTrajectory(points=tuple(map(tuple, WAYPOINTS["points"])), max_speed=0.5,
+                                     max_angular_speed=0.2)
+    reference = trajectory.sample(0.01)
+    need = needed_torque(SlideParameters(), PlantDifferences(), reference)
+    k = int(np.argmax(need))
     with pytest.raises(ValueError) as caught:
-        _scenario(fast, limits={"max_torque": peak.torque / 2})
+        _scenario(fast, robot={"torque_limit": float(need[k] / 2)})
     message = str(caught.value)
-    assert "\n" not in message and f"needs {peak.torque:.3g} N m on drive {peak.drive}" in message
-    assert f"at t = {peak.t:.3f} s" in message and f"allowed <= limits.max_torque = {peak.torque / 2:g} N m" in message
-    _scenario(fast, limits={"max_torque": peak.torque * 1.01})
+    assert "\n" not in message and f"robot.torque_limit = {float(need[k] / 2)!r}: the reference needs {need[k]:.4g} N m" in message
+    assert trajectory.where(reference.t[k], reference.y[k]) in message
+    _scenario(fast, robot={"torque_limit": float(need[k] * 1.01)}, repeat=repeat)
+    if repeat == 2:   # the way back needs the same torques, met in reverse order
+        with pytest.raises(ValueError, match=r"at t = \d+\.\d{3} s \(segment 'waypoint"):
+            _scenario(fast, robot={"torque_limit": float(need[k] / 2)}, repeat=2)
 
 
 # ----------------------------------------------------------------- CSV files beside the scenario
