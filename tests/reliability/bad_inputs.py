@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from scenarios.cli.main import main
+from scenarios.definition.settings import shipped_scenarios
 
 RUN_H2 = ("run", "{toml}", "--controller", "h2", "--out", "{tmp}/out.rrd")
 # the S moved so that 'line 1' passes close to a singular pose of the mechanism (in reach)
@@ -43,7 +44,7 @@ class BadInput:
 CASES: tuple[BadInput, ...] = (
     # scenario name or file
     BadInput("unknown-name", ("unknown scenario 'paper-bst'", "did you mean 'paper-best'",
-                              "shipped: csv-demo, paper-best, paper-identical, waypoints-demo"),
+                              "shipped: " + ", ".join(shipped_scenarios())),
              argv=("run", "paper-bst", "--controller", "h2")),
     BadInput("missing-file", ("scenario file", "missing.toml'", "does not exist"),
              argv=("run", "{tmp}/missing.toml", "--controller", "h2")),
@@ -136,7 +137,7 @@ CASES: tuple[BadInput, ...] = (
              toml="[robot]\ncrank_length = 0.05\ndistal_length = 0.05\n"),
     BadInput("robot-mass-negative", ("robot: platform_mass = -1.0", "must lie in (0.0, inf)"),
              toml="[robot]\nplatform_mass = -1.0\n"),
-    BadInput("baseline-unknown", ("baseline = 'nope'", "unknown scenario 'nope'", "shipped: csv-demo, paper-best"),
+    BadInput("baseline-unknown", ("baseline = 'nope'", "unknown scenario 'nope'", "shipped: " + ", ".join(shipped_scenarios())),
              toml='baseline = "nope"\n', argv=("compare", "{toml}", "--out", "{tmp}")),
     # command-line options
     BadInput("controller-case", ("controller 'H2' is unknown", "did you mean 'h2'",
