@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from moving_slide.errors import BadInput
-from scenarios.definition.settings import CONTROLLERS, Scenario, read_scenario_table, scenario_from_dict
+from scenarios.definition.settings import CONTROLLERS, Scenario, read_scenario_table, scenario_from_dict, scenario_path
 from scenarios.definition.tables import coerce, did_you_mean
 
 DATA = Path(__file__).parent / "data" / "campaigns"
@@ -233,11 +233,12 @@ def _campaign(document: dict, source: str, base_dir: Path) -> Campaign:
         raise BadInput(f"the campaign has {runs:,} runs ({len(names)} scenarios x {len(combos)} grid "
                          f"cells x {len(controllers)} controllers x {len(seeds)} seeds), allowed "
                          f"<= {MAX_RUNS:,}")
-    tables = {}
+    tables, folders = {}, {}
     for name in names:
         resolved = name if not name.endswith(".toml") or Path(name).is_absolute() else str(base_dir / name)
         try:
             tables[name] = _normalised_controllers(read_scenario_table(resolved))
+            folders[name] = scenario_path(resolved).parent   # files a scenario names (a CSV path)
         except ValueError as error:
             raise BadInput(f"scenario = {name!r}: {error}") from None
     axes = ((SCENARIO_AXIS,) if len(names) > 1 else ()) + tuple(grid) + tuple(zipped)
@@ -250,7 +251,7 @@ def _campaign(document: dict, source: str, base_dir: Path) -> Campaign:
             values = ((SCENARIO_AXIS, table["name"]),) if len(names) > 1 else ()
             values += combo
             where = f"cell {len(cells)} ({', '.join(f'{k}={_text(v)}' for k, v in values) or 'base'})"
-            cells.append(Cell(len(cells), values, scenario_from_dict(table, where)))
+            cells.append(Cell(len(cells), values, scenario_from_dict(table, where, folders[name])))
     digest = hashlib.sha256(json.dumps(
         [controllers, seeds, [[list(map(_text, dict(c.values).values())), scenario_digest(c.scenario)]
                               for c in cells]], default=repr).encode()).hexdigest()

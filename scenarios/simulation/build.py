@@ -28,6 +28,17 @@ def check_controller_name(name: str) -> str:
     return name
 
 
+def check_buildable(name: str, scenario: Scenario) -> str:
+    """BadInput before any work if the scenario lacks a setting this controller needs: the
+    tuned MPC's nominal prediction-error std comes from the measurement noise unless given."""
+    check_controller_name(name)
+    if (name == "mpc-tuned" and scenario.controllers.mpc_tuned.nominal_error_std is None
+            and scenario.noise.measurement_std == 0.0):
+        raise BadInput("controllers.mpc_tuned.nominal_error_std: must be given (> 0) for mpc-tuned "
+                       "when noise.measurement_std is 0 (nothing to derive it from)")
+    return name
+
+
 class ScenarioContext:
     """What a controller's builder needs (``controllers.builders.BuildContext``), from a
     scenario and its robot model; ``gains``: a static design the caller already has."""
@@ -65,6 +76,6 @@ def build_controller(name: str, scenario: Scenario, slide: MovingSlide,
     """Controller ``name`` with the scenario's settings for it; a static one uses ``gains``
     when given (a campaign synthesises each distinct design once and ships it), else the
     scenario's cached design."""
-    registration = CONTROLLERS[check_controller_name(name)]
+    registration = CONTROLLERS[check_buildable(name, scenario)]
     build = registration.builder()
     return build(name, scenario.controllers.entry(name), ScenarioContext(scenario, slide, gains))

@@ -28,13 +28,14 @@ class RunLog:
     applied: np.ndarray           # (N, 4) torques the drives applied (after their limits) [N m]; nan: not stepped
     noise_std: np.ndarray         # (N,) standard deviation of the noise active at step k
     loop_violation: np.ndarray    # (N,) loop-closure violation after the step [m]
-    marks: tuple[tuple[float, str], ...] = ()          # segment changes (time, label)
+    marks: tuple[tuple[float, str], ...] = ()          # segment starts and the stop (time, label)
     noise_windows: tuple[tuple[float, float], ...] = ()  # (start, end) of amplified noise [s]
     status: str = "completed"     # "completed", "diverged: <why>" or "interrupted"
     wall_s: float = 0.0           # wall time of the stepping loop
     extras: dict[str, np.ndarray] = field(default_factory=dict)  # controller-specific series, e.g. tuned q_y
     torque_limit: float = math.inf  # the drives' limit [N m] (inf: none)
     robot: dict = field(default_factory=dict)  # the simulated robot's actual parameters (robot_description)
+    changes: tuple[float, ...] = ()  # times the reference path's shape changes (ReferenceSamples.changes) [s]
 
     @property
     def steps(self) -> int:

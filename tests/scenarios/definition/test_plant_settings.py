@@ -73,7 +73,7 @@ def test_reach_is_checked_with_the_scenarios_robot():
     """An S the default robot passes too close to a singularity is fine for a robot that
     accepts a smaller margin, and the other way round."""
     near = {"centre_x": 0.068}
-    with pytest.raises(ValueError, match=r"trajectory: S trajectory segment 'arc 1' .*allowed >= 0.2"):
+    with pytest.raises(ValueError, match=r"trajectory: s trajectory at t = .* \(segment 'arc 1'\), pose .*allowed >= 0.2"):
         scenario_from_dict({"name": "x", "trajectory": near}, "x.toml")
     scenario_from_dict({"name": "x", "trajectory": near, "robot": {"min_margin": 0.1}}, "x.toml")
     with pytest.raises(ValueError, match=r"trajectory: .*allowed >= 0.9"):
