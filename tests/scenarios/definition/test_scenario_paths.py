@@ -206,4 +206,4 @@ def test_the_reference_carries_the_changes_and_windows_of_every_traversal():
 
 def test_noise_free_scenarios_load_without_the_tuned_mpc_setting():
     scenario = _scenario(WAYPOINTS, noise={"measurement_std": 0.0, "windows": []})
-    assert scenario.noise.measurement_std == 0.0 and scenario.controllers.mpc_tuned.nominal_error_std == 0.0
+    assert scenario.noise.measurement_std == 0.0 and scenario.controllers.mpc_tuned.nominal_error_std is None
