@@ -37,7 +37,7 @@ class CsvTrajectory(Trajectory):
     Examples
     --------
     >>> c = CsvTrajectory(file="made.csv", samples=((0.0, 0.0, 0.0, 0.0), (1.0, 0.01, 0.0, 0.1)))
-    >>> c.duration, c.sample(0.01).y[-1].round(3).tolist()
+    >>> c.duration, c.sample(0.1).y[-1].round(3).tolist()  # 1 s between samples: Ts >= 0.1 s
     (2.0, [0.01, 0.0, 0.1])
     """
 
