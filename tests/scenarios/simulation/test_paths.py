@@ -58,7 +58,7 @@ def test_noise_free_scenarios_need_nominal_error_std_only_for_the_tuned_mpc():
     slide = MovingSlide(scenario.robot)
     assert build_controller("h2", scenario, slide).name == "h2"
     assert build_controller("mpc", scenario, slide).name == "mpc"
-    message = r"controllers.mpc_tuned.nominal_error_std: must be given (> 0) for mpc-tuned when noise.measurement_std is 0"
+    message = r"controllers.mpc_tuned.nominal_error_std: must be given \(> 0\) for mpc-tuned when noise.measurement_std is 0"
     with pytest.raises(ValueError, match=message):
         build_controller("mpc-tuned", scenario, slide)
     with pytest.raises(ValueError, match=message):
