@@ -16,13 +16,20 @@ import argparse
 import os
 import resource
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
-import pyarrow.parquet as pq
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+# Run as a script, this file's folder comes first on sys.path and benchmarks/controllers.py
+# would hide the package of that name.
+_here = os.path.dirname(os.path.abspath(__file__))
+sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.curdir) != _here]
 
-from scenarios.definition.campaign import campaign_from_dict
-from scenarios.running.campaign import run_campaign
+import pyarrow.parquet as pq  # noqa: E402
+
+from scenarios.definition.campaign import campaign_from_dict  # noqa: E402
+from scenarios.running.campaign import run_campaign  # noqa: E402
 
 
 def peak_rss_mb() -> float:
