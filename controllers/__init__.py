@@ -1,17 +1,23 @@
-"""Controllers: predictive (eqs. 9-20), online-tuned predictive (eqs. 21-22), static feedback (eq. 5)."""
+"""Controllers: predictive (eqs. 9-20), online-tuned predictive (eqs. 21-22), static feedback (eq. 5).
 
-from controllers.base import Controller
-from controllers.mpc import MPC, MPCSettings, constant_reference_gains
-from controllers.static_feedback import StaticFeedback
-from controllers.tuned_mpc import TunedMPC, TunedMPCSettings, measurement_noise_error_std
+The names below are imported on first use (PEP 562): reading the registry
+(:mod:`controllers.registry`) costs no numerical import, so the CLI's ``--help`` stays fast.
+"""
 
-__all__ = [
-    "Controller",
-    "MPC",
-    "MPCSettings",
-    "StaticFeedback",
-    "TunedMPC",
-    "TunedMPCSettings",
-    "constant_reference_gains",
-    "measurement_noise_error_std",
-]
+from __future__ import annotations
+
+from moving_slide.lazy import lazy_names
+
+_WHERE = {
+    "Controller": "controllers.base",
+    "MPC": "controllers.mpc",
+    "MPCSettings": "controllers.mpc",
+    "StaticFeedback": "controllers.static_feedback",
+    "TunedMPC": "controllers.tuned_mpc",
+    "TunedMPCSettings": "controllers.tuned_mpc",
+    "constant_reference_gains": "controllers.mpc",
+    "measurement_noise_error_std": "controllers.tuned_mpc",
+}
+
+__all__ = sorted(_WHERE)
+__getattr__, __dir__ = lazy_names(__name__, _WHERE)

@@ -38,6 +38,7 @@ import daqp
 import numpy as np
 
 from controllers.base import NU
+from moving_slide.errors import BadInput
 
 PRIMAL_TOL = 1e-9        # N m: bound violation daqp may leave on u and on delta u
 _ACTIVE_UPPER, _ACTIVE_LOWER = 1, 3   # daqp sense flags: ACTIVE, ACTIVE | LOWER
@@ -126,7 +127,7 @@ class HorizonQP:
         upper, lower = self._upper, -self._upper
         if self._rate is not None:
             if np.any(np.abs(u_prev) > self._upper[:NU]):
-                raise ValueError(f"previous torque u_(k-1) = {u_prev.tolist()} lies outside the torque limit "
+                raise BadInput(f"previous torque u_(k-1) = {u_prev.tolist()} lies outside the torque limit "
                                  f"{self._upper[:NU].tolist()} N m: the rate and box bounds cannot both hold")
             shift = np.zeros(n)
             shift[:NU] = u_prev

@@ -23,6 +23,7 @@ from collections import deque
 
 import numpy as np
 
+from moving_slide.errors import BadInput, StateError
 from robot.kinematics import CRANKS, Kinematics, as_array, jacobian_from
 
 VELOCITY_RULES = ("rate", "difference")
@@ -64,7 +65,7 @@ def forward_kinematics(kinematics: Kinematics, theta: np.ndarray, guess: np.ndar
         y -= step
         if np.abs(step).max() <= tolerance * max(1.0, np.abs(y).max()):
             return y
-    raise ValueError(f"forward kinematics from crank angles {theta} did not converge in "
+    raise StateError(f"forward kinematics from crank angles {theta} did not converge in "
                      f"{max_iterations} Gauss-Newton steps (last step {np.abs(step).max():.3g})")
 
 
@@ -74,7 +75,7 @@ class DelayLine:
 
     def __init__(self, periods: int) -> None:
         if isinstance(periods, bool) or not isinstance(periods, (int, np.integer)) or periods < 0:
-            raise ValueError(f"periods = {periods!r}: must be a whole number >= 0")
+            raise BadInput(f"periods = {periods!r}: must be a whole number >= 0")
         self.periods = int(periods)
         self._queue: deque[np.ndarray] = deque()
 
@@ -116,11 +117,11 @@ class Sensing:
     def __init__(self, kinematics: Kinematics, Ts: float, resolution: float | None = None,
                  delay: int = 0, velocity: str = "rate") -> None:
         if not (isinstance(Ts, (int, float)) and math.isfinite(Ts) and Ts > 0.0):
-            raise ValueError(f"Ts = {Ts!r}: must lie in (0, inf) s")
+            raise BadInput(f"Ts = {Ts!r}: must lie in (0, inf) s")
         if resolution is not None and not (math.isfinite(resolution) and resolution > 0.0):
-            raise ValueError(f"encoder_resolution = {resolution!r}: must lie in (0, inf) rad or be None")
+            raise BadInput(f"encoder_resolution = {resolution!r}: must lie in (0, inf) rad or be None")
         if velocity not in VELOCITY_RULES:
-            raise ValueError(f"velocity = {velocity!r}: must be one of {list(VELOCITY_RULES)}")
+            raise BadInput(f"velocity = {velocity!r}: must be one of {list(VELOCITY_RULES)}")
         self.kinematics, self.Ts, self.resolution, self.velocity = kinematics, float(Ts), resolution, velocity
         self.delay_line = DelayLine(delay)
         self._pose = np.zeros(3)

@@ -20,6 +20,7 @@ import pinocchio as pin
 import scipy.linalg
 from scipy.linalg import lapack
 
+from moving_slide.errors import BadInput, SingularMatrixError, StateError
 from robot.differences import NO_DIFFERENCES, PlantDifferences
 from robot.kinematics import CRANKS, NQ, Kinematics, as_array
 from robot.mjcf import build_mjcf
@@ -40,6 +41,27 @@ class MovingSlide:
     the same geometry, the masses of the simulated robot (scaled, payload folded into the
     platform). Its ``mjcf`` is then the simulated robot's. Damping and friction are not in
     f, g (eq. 36); the sensing keys are :mod:`robot.sensing`'s.
+
+    Parameters
+    ----------
+    params : SlideParameters, optional
+        Geometry and inertia; default the paper-calibrated set.
+    differences : PlantDifferences, optional
+        What the simulated robot has and the model does not; default none.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> slide = MovingSlide()
+    >>> y, yd = np.array([0.01, 0.0, 0.0]), np.zeros(3)
+    >>> f, g = slide.dynamics(y, yd)                  # y'' = f(y, y') + g(y) u (eq. 36)
+    >>> g.shape
+    (3, 4)
+    >>> A, B = slide.discrete_model(y, yd, Ts=0.01)   # eqs. 37-38
+    >>> A.shape, B.shape
+    ((6, 6), (6, 4))
+    >>> 0.2 < float(slide.singularity_margin(y)) <= 1.0
+    True
     """
 
     def __init__(self, params: SlideParameters | None = None,
@@ -93,7 +115,7 @@ class MovingSlide:
         rows = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
         for theta1, theta2, sin2, c2, (u1x, u1y), (u2x, u2y), (ax, ay), _ in self.kinematics.solve(*q):
             if abs(sin2) < margin:
-                raise ValueError(f"pose y = {y} puts a chain near its serial singularity: "
+                raise StateError(f"pose y = {y} puts a chain near its serial singularity: "
                                  f"|sin(theta2)| = {abs(sin2):.3f}, allowed >= {margin}")
             # rows of [S, d sigma / d y'], two per chain; those of S for theta1 and phi = theta1 + theta2
             # as Chain.rows (inlined: the call costs more than the arithmetic): theta1' = u2 . p' / (L1 sin theta2),
@@ -125,7 +147,7 @@ class MovingSlide:
         w = s.T @ work                                 # [M_y, S' d bias / d y', S' B_act], M_y = S' M S
         _, ng, info = lapack.dposv(w[:, :3], w[:, 3:])  # M_y^{-1} [S' d bias / d y', S' B_act]
         if info != 0:
-            raise np.linalg.LinAlgError(f"M_y = S' M S is not positive definite at y = {y} (info={info})")
+            raise SingularMatrixError(f"M_y = S' M S is not positive definite at y = {y} (info={info})")
         ng[:, :3] *= -0.5                              # N = -1/2 M_y^{-1} S' d bias / d y'; g = M_y^{-1} S' B_act
         return ng
 
@@ -154,7 +176,7 @@ class MovingSlide:
 
 def _check_ts(Ts: float) -> float:
     if not (isinstance(Ts, (int, float)) and math.isfinite(Ts) and Ts > 0.0):
-        raise ValueError(f"Ts = {Ts!r}: must lie in (0, inf) s")
+        raise BadInput(f"Ts = {Ts!r}: must lie in (0, inf) s")
     return Ts
 
 

@@ -31,11 +31,12 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.stats import t as student_t
 
+from moving_slide.errors import BadInput
 from synthesis.anisotropy_estimate import estimate_mean_anisotropy
 from synthesis.plant import GeneralisedPlant
+from synthesis.registry import METHODS
 from synthesis.sampling import simulate, stationary_state
-from synthesis.shaping import (ShapingFilter, anisotropic_filter, white_filter,
-                               worst_case_disturbance)
+from synthesis.shaping import ShapingFilter, anisotropic_filter, white_filter, worst_case_disturbance
 from synthesis.statefbk import anisotropic_design, closed_loop, h2_design, hinf_design
 from synthesis.sysnorm import StateSpace, anisotropic_norm, h2_norm, hinf_norm
 
@@ -43,7 +44,7 @@ __all__ = ["DESIGNS", "PowerGain", "power_gain", "DisturbanceSpec", "Disturbance
            "AttenuationResult", "Comparison", "design_gains", "compare_loops",
            "compare_designs", "AttenuationSweep", "sweep_worst_case"]
 
-DESIGNS = ("h2", "hinf", "anisotropic")
+DESIGNS = tuple(METHODS)  # the registered synthesis methods (synthesis.registry)
 _KINDS = ("white", "anisotropic", "worst-case")
 
 
@@ -84,18 +85,18 @@ def power_gain(w: np.ndarray, z: np.ndarray, batches: int = 20) -> PowerGain:
     w = w[:, None] if w.ndim == 1 else w
     z = z[:, None] if z.ndim == 1 else z
     if w.ndim != 2 or z.ndim != 2 or w.shape[0] != z.shape[0]:
-        raise ValueError(f"w, z: must be (N, m) arrays with the same N, got shapes "
+        raise BadInput(f"w, z: must be (N, m) arrays with the same N, got shapes "
                          f"{np.shape(w)} and {np.shape(z)}")
     if isinstance(batches, bool) or not isinstance(batches, (int, np.integer)) or batches < 2:
-        raise ValueError(f"batches: must be an integer >= 2, got {batches!r}")
+        raise BadInput(f"batches: must be an integer >= 2, got {batches!r}")
     N = w.shape[0]
     if N < 2 * batches:
-        raise ValueError(f"w, z: {N} samples are too few for {batches} batches of >= 2")
+        raise BadInput(f"w, z: {N} samples are too few for {batches} batches of >= 2")
     w_power = np.sum(w ** 2, axis=1)
     z_power = np.sum(z ** 2, axis=1)
     total_w = float(np.sum(w_power))
     if not total_w > 0.0:
-        raise ValueError("w: the disturbance is identically zero; the power gain is undefined")
+        raise BadInput("w: the disturbance is identically zero; the power gain is undefined")
     ratio = float(np.sum(z_power)) / total_w
     length = N // batches
     c = w_power[:length * batches].reshape(batches, length).sum(axis=1)
@@ -128,20 +129,20 @@ class DisturbanceSpec:
 
     def __post_init__(self) -> None:
         if self.kind not in _KINDS:
-            raise ValueError(f"kind: must be one of {', '.join(_KINDS)}, got {self.kind!r}")
+            raise BadInput(f"kind: must be one of {', '.join(_KINDS)}, got {self.kind!r}")
         level = float(self.level)
         if not (math.isfinite(level) and level >= 0.0):
-            raise ValueError(f"level: mean anisotropy must be finite and >= 0, got {self.level}")
+            raise BadInput(f"level: mean anisotropy must be finite and >= 0, got {self.level}")
         if self.kind == "white" and level != 0.0:
-            raise ValueError(f"level: white noise has mean anisotropy 0, got {self.level}")
+            raise BadInput(f"level: white noise has mean anisotropy 0, got {self.level}")
         object.__setattr__(self, "level", level)
         if (self.kind == "worst-case") != (self.design is not None):
-            raise ValueError(f"design: a worst-case disturbance needs a design and the others "
+            raise BadInput(f"design: a worst-case disturbance needs a design and the others "
                              f"none, got kind {self.kind!r} with design {self.design!r}")
         if self.design is not None and self.design not in DESIGNS:
-            raise ValueError(f"design: must be one of {', '.join(DESIGNS)}, got {self.design!r}")
+            raise BadInput(f"design: must be one of {', '.join(DESIGNS)}, got {self.design!r}")
         if isinstance(self.order, bool) or not isinstance(self.order, int) or self.order < 1:
-            raise ValueError(f"order: must be an integer >= 1, got {self.order!r}")
+            raise BadInput(f"order: must be an integer >= 1, got {self.order!r}")
 
     @classmethod
     def parse(cls, text: str, a: float) -> DisturbanceSpec:
@@ -153,11 +154,11 @@ class DisturbanceSpec:
             try:
                 level = float(argument)
             except ValueError:
-                raise ValueError(f"disturbance: LEVEL of {text!r} must be a number") from None
+                raise BadInput(f"disturbance: LEVEL of {text!r} must be a number") from None
             return cls("anisotropic", level)
         if kind == "worst-case" and argument:
             return cls("worst-case", a, argument)
-        raise ValueError(f"disturbance: must be white, anisotropic:LEVEL or worst-case:DESIGN "
+        raise BadInput(f"disturbance: must be white, anisotropic:LEVEL or worst-case:DESIGN "
                          f"(DESIGN one of {', '.join(DESIGNS)}), got {text!r}")
 
     def __str__(self) -> str:
@@ -175,7 +176,7 @@ class DisturbanceSpec:
         if self.kind == "anisotropic":
             return anisotropic_filter(self.level, m_w, rng=rng, order=self.order, dt=dt)
         if self.design not in loops:
-            raise ValueError(f"design: {self.design!r} is not among the loops "
+            raise BadInput(f"design: {self.design!r} is not among the loops "
                              f"{', '.join(loops)}")
         return worst_case_disturbance(loops[self.design], self.level)
 
@@ -261,7 +262,7 @@ def _drive(filt: StateSpace, loops: Sequence[StateSpace], n_samples: int,
     (the fan-out's A is block lower triangular), which costs sum n_i^2 instead of (sum n_i)^2."""
     if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) \
             or n_samples < 1:
-        raise ValueError(f"n_samples: must be an integer >= 1, got {n_samples!r}")
+        raise BadInput(f"n_samples: must be an integer >= 1, got {n_samples!r}")
     x0 = stationary_state(_fan_out(filt, loops), rng)
     w = simulate(filt, rng.standard_normal((int(n_samples), filt.m)), x0[:filt.n])
     outputs, row = [], filt.n
@@ -279,7 +280,7 @@ def _loop_norms(loop: StateSpace, level: float,
     aniso = anisotropic_norm(loop, level, hinf)
     if not aniso.resolved:
         low, high = aniso.interval
-        raise ValueError(f"level: {level} is too large to resolve the anisotropic norm in "
+        raise BadInput(f"level: {level} is too large to resolve the anisotropic norm in "
                          f"double precision (it lies in [{low:.10g}, {high:.10g}])")
     return h2_norm(loop), hinf, aniso.value
 
@@ -318,13 +319,13 @@ def compare_loops(loops: Mapping[str, StateSpace], disturbance: DisturbanceSpec 
     (1.154701, True)
     """
     if not loops:
-        raise ValueError("loops: need at least one closed loop")
+        raise BadInput("loops: need at least one closed loop")
     widths = {name: loop.m for name, loop in loops.items()}
     if len(set(widths.values())) != 1:
-        raise ValueError(f"loops: must all have the same number of disturbance inputs, got "
+        raise BadInput(f"loops: must all have the same number of disturbance inputs, got "
                          f"{widths}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed: must be an integer >= 0, got {seed!r}")
+        raise BadInput(f"seed: must be an integer >= 0, got {seed!r}")
     m_w = next(iter(widths.values()))
     dt = next(iter(loops.values())).dt
     shape_seed, noise_seed = np.random.SeedSequence(int(seed)).spawn(2)
@@ -335,7 +336,7 @@ def compare_loops(loops: Mapping[str, StateSpace], disturbance: DisturbanceSpec 
         shaping = disturbance.shaping_filter(loops, m_w, np.random.default_rng(shape_seed), dt)
         kind, label = disturbance.kind, str(disturbance)
     if shaping.channels != m_w:
-        raise ValueError(f"disturbance: has {shaping.channels} channels, the loops take {m_w}")
+        raise BadInput(f"disturbance: has {shaping.channels} channels, the loops take {m_w}")
     G = shaping.filter
     names = list(loops)
     w, outputs = _drive(G, [loops[name] for name in names], n_samples,
@@ -366,7 +367,7 @@ def design_gains(plant: GeneralisedPlant, a: float) -> dict[str, np.ndarray]:
 def _loops(plant: GeneralisedPlant, gains: Mapping[str, np.ndarray]) -> dict[str, StateSpace]:
     missing = [name for name in DESIGNS if name not in gains]
     if missing:
-        raise ValueError(f"gains: missing the designs {', '.join(missing)} (need "
+        raise BadInput(f"gains: missing the designs {', '.join(missing)} (need "
                          f"{', '.join(DESIGNS)})")
     return {name: closed_loop(plant, np.asarray(gains[name], dtype=float)) for name in DESIGNS}
 
@@ -445,9 +446,9 @@ def sweep_worst_case(plant: GeneralisedPlant, levels: Sequence[float], a: float 
     """
     ordered = tuple(sorted({float(level) for level in levels}))
     if not ordered:
-        raise ValueError("levels: need at least one mean anisotropy level")
+        raise BadInput("levels: need at least one mean anisotropy level")
     if isinstance(curve_points, bool) or not isinstance(curve_points, int) or curve_points < 2:
-        raise ValueError(f"curve_points: must be an integer >= 2, got {curve_points!r}")
+        raise BadInput(f"curve_points: must be an integer >= 2, got {curve_points!r}")
     loops = _loops(plant, design_gains(plant, a) if gains is None else gains)
     points = {(level, source): compare_loops(loops, DisturbanceSpec("worst-case", level, source),
                                              n_samples, seed, batches)

@@ -4,9 +4,19 @@ for a job whose length is unknown.
 
 Examples
 --------
->>> report = Progress("mpc")          # doctest: +SKIP
->>> simulate(..., progress=report)    # doctest: +SKIP
->>> report.finish()                   # doctest: +SKIP
+A terminal (``isatty``) and a clock that says 2.5 s have passed, then 3 s: one line, at the
+first call only (the second comes within ``PERIOD`` of it).
+
+>>> import io
+>>> class Terminal(io.StringIO):
+...     def isatty(self):
+...         return True
+>>> ticks = iter([0.0, 2.5, 3.0])
+>>> report = Progress("mpc", stream=Terminal(), clock=lambda: next(ticks))
+>>> report(50, 200)
+>>> report(60, 200)
+>>> report.stream.getvalue().strip()
+'mpc:  25.0 %'
 """
 
 from __future__ import annotations

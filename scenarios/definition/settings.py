@@ -1,5 +1,5 @@
 """Scenario files (TOML): trajectory, noise, robot, plant, controller settings, timing, limits
-— validated on load, every error a one-line ``ValueError`` naming the field and the allowed range.
+— validated on load, every error a one-line ``BadInput`` naming the field and the allowed range.
 
 ``[robot]`` is what the MuJoCo robot and every controller share (geometry, inertia, the drives'
 ``torque_limit`` and ``torque_rate_limit``); ``[plant]`` is what the MuJoCo robot has and the
@@ -17,23 +17,23 @@ import dataclasses
 import itertools
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field, make_dataclass
 from pathlib import Path
 
 import numpy as np
 
-from controllers import MPCSettings, TunedMPCSettings
-from controllers.mpc import MODELS, Weight
+from controllers.registry import CONTROLLERS as REGISTERED
+from moving_slide.checks import check_positive, whole_multiple
+from moving_slide.errors import BadInput
 from robot import PlantDifferences, SlideParameters
-from robot.plant import INTEGRATORS
-from scenarios.definition.checks import check_finite_at_least, check_positive
+from robot.mjcf import MJCF_INTEGRATORS as INTEGRATORS
 from scenarios.definition.disturbances import NoiseSettings
 from scenarios.definition.effort import needed_torque
 from scenarios.definition.tables import did_you_mean, from_table
-from scenarios.definition.trajectory import STrajectory
+from scenarios.definition.trajectory import STrajectory, Trajectory, trajectory_from_table
 
 DATA = Path(__file__).parent / "data"
-CONTROLLERS = ("mpc", "mpc-tuned", "h2", "hinf", "anisotropic")
+CONTROLLERS = tuple(REGISTERED)  # the registered controllers' names, in order
 MAX_STEPS = 2_000_000  # control steps of one run: ~2 KB each while recording, ~4 GB in all
 
 
@@ -56,18 +56,13 @@ class TimingSettings:
         check_positive("Ts", self.Ts)
         check_positive("physics_step", self.physics_step)
         if self.integrator not in INTEGRATORS:
-            raise ValueError(f"integrator: must be one of {', '.join(sorted(INTEGRATORS))}, "
+            raise BadInput(f"integrator: must be one of {', '.join(sorted(INTEGRATORS))}, "
                              f"got {self.integrator!r}")
-        ratio = self.Ts / self.physics_step
-        if ratio < 1.0 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-            raise ValueError(
-                f"Ts = {self.Ts!r}: must be a whole multiple (>= 1) of physics_step = "
-                f"{self.physics_step!r} s, got {ratio:.6g} physics steps per control period"
-            )
+        whole_multiple("Ts", self.Ts, "physics_step", self.physics_step)
 
     @property
     def substeps(self) -> int:
-        return int(round(self.Ts / self.physics_step))
+        return whole_multiple("Ts", self.Ts, "physics_step", self.physics_step)
 
 
 @dataclass(frozen=True)
@@ -85,7 +80,7 @@ class RobotSettings(SlideParameters):
         for name in ("torque_limit", "torque_rate_limit"):
             value = getattr(self, name)
             if not (value > 0.0):   # inf is the default (no limit); the reader refuses a written inf
-                raise ValueError(f"{name}: must be a finite number > 0 (leave it out for no limit), "
+                raise BadInput(f"{name}: must be a finite number > 0 (leave it out for no limit), "
                                  f"got {value!r}")
 
     @property
@@ -94,79 +89,24 @@ class RobotSettings(SlideParameters):
         return SlideParameters(**{f.name: getattr(self, f.name) for f in dataclasses.fields(SlideParameters)})
 
 
-@dataclass(frozen=True)
-class MPCEntry:
-    """Predictive controller (eqs. 9-20); Qy, Qu are square-root weights (scalar q -> q I).
-    Defaults are MPCSettings' (the paper's identical settings)."""
+def _controller_settings() -> type:
+    """``ControllerSettings``: one field per registered controller (``mpc-tuned`` as
+    ``mpc_tuned``), typed by its settings section, defaulting to that section's defaults."""
+    sections = {name: entry.settings_type() for name, entry in REGISTERED.items()}
+    fields = [(name.replace("-", "_"), section, field(default=section()))
+              for name, section in sections.items()]
 
-    horizon: int = MPCSettings.horizon
-    Qy: Weight = MPCSettings.Qy
-    Qu: Weight = MPCSettings.Qu
-    preview: bool = MPCSettings.preview  # ERRATA 10: False is the paper's r_{k+j} = r_{k+1}
-    constrained: bool = MPCSettings.constrained  # the horizon's QP under robot.torque_limit / _rate_limit
-    model: str = MPCSettings.model       # "sdc" (eqs. 37-38) or "jacobian" (exact, beyond the paper)
-
-    def __post_init__(self) -> None:
-        if self.model not in MODELS:
-            raise ValueError(f"model: must be one of {', '.join(MODELS)}, got {self.model!r}")
-        self.settings(0.01, RobotSettings(torque_limit=1.0))  # MPCSettings does the range checks
-
-    def settings(self, Ts: float, robot: RobotSettings) -> MPCSettings:
-        """The controller's settings; a constrained MPC takes the drives' limits from ``robot``."""
-        def bound(value: float) -> float | None:
-            return value if self.constrained and math.isfinite(value) else None
-        return MPCSettings(Ts=Ts, horizon=self.horizon, Qy=self.Qy, Qu=self.Qu, preview=self.preview,
-                           constrained=self.constrained, model=self.model,
-                           torque_limit=bound(robot.torque_limit),
-                           torque_rate_limit=bound(robot.torque_rate_limit))
-
-
-@dataclass(frozen=True)
-class TunedMPCEntry(MPCEntry):
-    """MPC with Q_y tuned online (eqs. 21-22, ERRATA 11); Qy is the nominal weight.
-    Defaults are TunedMPCSettings'."""
-
-    Qy: float = MPCSettings.Qy
-    nominal_error_std: float = 0.0  # prediction-error std giving Qy; 0: from noise.measurement_std
-    forgetting: float = TunedMPCSettings.forgetting  # forgetting of the error covariance, (0, 1)
-    q_y_min: float = TunedMPCSettings.q_y_min        # element bounds of Q_y (eq. 21)
-    q_y_max: float = TunedMPCSettings.q_y_max
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        check_finite_at_least("nominal_error_std", self.nominal_error_std, 0.0)
-        self.tuned_settings(0.01, RobotSettings(torque_limit=1.0), 1.0)  # TunedMPCSettings checks
-
-    def tuned_settings(self, Ts: float, robot: RobotSettings, nominal_error_std: float) -> TunedMPCSettings:
-        return TunedMPCSettings(mpc=self.settings(Ts, robot), nominal_error_std=nominal_error_std,
-                                forgetting=self.forgetting, q_y_min=self.q_y_min,
-                                q_y_max=self.q_y_max)
-
-
-@dataclass(frozen=True)
-class StaticEntry:
-    """Static state feedback synthesised offline (eqs. 23-35) on the averaged model."""
-
-    Qy: float = MPCSettings.Qy  # the paper's identical weights
-    Qu: float = MPCSettings.Qu
-    a: float = 0.25  # mean anisotropy level (the anisotropic design; reported for all)
-
-    def __post_init__(self) -> None:
-        check_positive("Qy", self.Qy)
-        check_positive("Qu", self.Qu)
-        check_finite_at_least("a", self.a, 0.0)
-
-
-@dataclass(frozen=True)
-class ControllerSettings:
-    mpc: MPCEntry = MPCEntry()
-    mpc_tuned: TunedMPCEntry = TunedMPCEntry()
-    h2: StaticEntry = StaticEntry()
-    hinf: StaticEntry = StaticEntry()
-    anisotropic: StaticEntry = StaticEntry()
-
-    def entry(self, name: str) -> MPCEntry | StaticEntry:
+    def entry(self, name: str):
+        """The settings section of controller ``name``."""
         return getattr(self, name.replace("-", "_"))
+
+    return make_dataclass("ControllerSettings", fields, frozen=True,
+                          namespace={"entry": entry, "__module__": __name__,
+                                     "__doc__": "The [controllers.NAME] sections, one per "
+                                                "registered controller (controllers.registry)."})
+
+
+ControllerSettings = _controller_settings()
 
 
 @dataclass(frozen=True)
@@ -188,10 +128,10 @@ class Scenario:
     name: str
     description: str = ""
     seed: int = 0
-    repeat: int = 1   # traversals of the S, forward and back alternately (long runs)
+    repeat: int = 1   # traversals of the trajectory, forward and back alternately (long runs)
     baseline: str = ""  # a scenario this one claims to improve on (e.g. paper-best vs paper-identical)
     timing: TimingSettings = TimingSettings()
-    trajectory: STrajectory = STrajectory()
+    trajectory: Trajectory = STrajectory()  # any kind of scenarios.definition.trajectory.KINDS
     noise: NoiseSettings = NoiseSettings()
     robot: RobotSettings = RobotSettings()
     plant: PlantDifferences = PlantDifferences()
@@ -199,36 +139,36 @@ class Scenario:
     limits: Limits = Limits()
 
     def __post_init__(self) -> None:
+        # the controllers' settings sample at the scenario's period: a section's Ts is timing.Ts
+        object.__setattr__(self, "controllers", _resolved_sections(self.controllers, self.timing.Ts, self.robot))
         if not self.name or self.name.strip(".") == "" or any(c in self.name for c in "/\\\0"):
-            raise ValueError(f"name: must be a non-empty string without '/' or '\\' (it names the "
+            raise BadInput(f"name: must be a non-empty string without '/' or '\\' (it names the "
                              f"recordings), got {self.name!r}")
         if self.seed < 0:
-            raise ValueError(f"seed: must be an integer >= 0, got {self.seed!r}")
+            raise BadInput(f"seed: must be an integer >= 0, got {self.seed!r}")
         if self.repeat < 1:
-            raise ValueError(f"repeat: must be an integer >= 1, got {self.repeat!r}")
+            raise BadInput(f"repeat: must be an integer >= 1, got {self.repeat!r}")
         if self.baseline and self.baseline == self.name:
-            raise ValueError(f"baseline: must name another scenario, got its own name {self.name!r}")
+            raise BadInput(f"baseline: must name another scenario, got its own name {self.name!r}")
         if self.timing.Ts > self.trajectory.duration / 10:
-            raise ValueError(f"timing.Ts = {self.timing.Ts!r}: must lie in (0, "
+            raise BadInput(f"timing.Ts = {self.timing.Ts!r}: must lie in (0, "
                              f"{self.trajectory.duration / 10:g}] s (a tenth of the trajectory)")
         steps = self.duration / self.timing.Ts
         if steps > MAX_STEPS:
             most = int(MAX_STEPS * self.timing.Ts // self.trajectory.duration)
             what, hint = ((f"repeat = {self.repeat!r}", f"repeat <= {most} here") if most else
                           ("trajectory", "shorten trajectory.motion or rest, or raise timing.Ts"))
-            raise ValueError(f"{what}: the run would be {steps:.3g} control steps ({self.duration:g} s "
+            raise BadInput(f"{what}: the run would be {steps:.3g} control steps ({self.duration:g} s "
                              f"at Ts = {self.timing.Ts:g} s), allowed <= {MAX_STEPS:.0e} ({hint})")
         for i, (start, end) in enumerate(self.noise.windows):
             if end > self.duration + 1e-12:
-                raise ValueError(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
+                raise BadInput(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
                                  f"allowed within [0, {self.duration:g}] s")
-        if self.controllers.mpc_tuned.nominal_error_std == 0.0 and self.noise.measurement_std == 0.0:
-            raise ValueError("controllers.mpc_tuned.nominal_error_std: must be > 0 when "
-                             "noise.measurement_std is 0 (nothing to derive it from)")
         try:
-            self.trajectory.check_reach(self.robot)
+            self.trajectory.check_period(self.timing.Ts)
+            self.trajectory.check_reach(self.robot.parameters)
         except ValueError as error:
-            raise ValueError(f"trajectory: {error}") from None
+            raise BadInput(f"trajectory: {error}") from None
         self._check_plant()
         self._check_drives()
 
@@ -239,7 +179,7 @@ class Scenario:
         try:
             plant.check(params)
         except ValueError as error:
-            raise ValueError(f"plant: {error}") from None
+            raise BadInput(f"plant: {error}") from None
         for corner in itertools.product((-1.0, 1.0), repeat=len(plant.randomise)):
             drawn = {key: getattr(plant, key) * (1.0 + sign * spread)
                      for sign, (key, spread) in zip(corner, plant.randomise)}
@@ -247,10 +187,10 @@ class Scenario:
                 dataclasses.replace(plant, randomise={}, **drawn).check(params)
             except ValueError as error:
                 keys = ", ".join(f"{k} = {v:g}" for k, v in drawn.items())
-                raise ValueError(f"plant.randomise: {dict(plant.randomise)} can draw {keys}: {error}") from None
+                raise BadInput(f"plant.randomise: {dict(plant.randomise)} can draw {keys}: {error}") from None
         longest = int(self.duration / 10 / self.timing.Ts + 1e-9)
         if plant.sensor_delay > longest:
-            raise ValueError(f"plant.sensor_delay = {plant.sensor_delay!r}: {plant.sensor_delay * self.timing.Ts:g} s "
+            raise BadInput(f"plant.sensor_delay = {plant.sensor_delay!r}: {plant.sensor_delay * self.timing.Ts:g} s "
                              f"of delay, allowed <= {longest} control periods (a tenth of the run)")
 
     def _check_drives(self) -> None:
@@ -263,15 +203,17 @@ class Scenario:
                                    for samples in ((once, back) if self.repeat > 1 else (once,))])
             if limit < need.max():
                 k = int(np.argmax(need))
-                where = (f"at t = {once.t[k]:.2f} s" if k < once.t.size else
-                         f"{once.t[k - once.t.size]:.2f} s into the way back")
-                raise ValueError(f"robot.torque_limit = {limit!r}: the reference needs {need.max():.4g} N m "
+                back_k = k - once.t.size  # the way back is the traversal reversed in time
+                where = (self.trajectory.where(once.t[k], once.y[k]) if k < once.t.size else
+                         f"{once.t[back_k]:.2f} s into the way back, i.e. "
+                         f"{self.trajectory.where(once.t[-1] - once.t[back_k], back.y[back_k])}")
+                raise BadInput(f"robot.torque_limit = {limit!r}: the reference needs {need.max():.4g} N m "
                                  f"(the simulated robot following it exactly, {where}), "
                                  f"allowed >= {need.max():.4g} N m")
         unlimited = not (math.isfinite(limit) or math.isfinite(self.robot.torque_rate_limit))
         for name in ("mpc", "mpc_tuned"):
             if self.controllers.entry(name).constrained and unlimited:
-                raise ValueError(f"controllers.{name.replace('_', '-')}.constrained = true: needs "
+                raise BadInput(f"controllers.{name.replace('_', '-')}.constrained = true: needs "
                                  f"robot.torque_limit or robot.torque_rate_limit")
 
     @property
@@ -279,16 +221,39 @@ class Scenario:
         return self.repeat * self.trajectory.duration
 
 
-def scenario_from_dict(table: dict, source: str) -> Scenario:
-    """A Scenario from a parsed TOML document (``source`` names it in errors)."""
+def _resolved_sections(controllers, Ts: float, robot: RobotSettings):
+    """``controllers`` with every section's fields marked ``from = "timing.Ts"`` set to Ts, and
+    those marked ``from = "robot.torque_limit"`` / ``"robot.torque_rate_limit"`` set from the
+    robot's drives (``None`` where the robot has no such limit) in sections that are
+    ``constrained``: the limits are known to the robot and the controllers alike, written once."""
+    sources = {"timing.Ts": Ts,
+               "robot.torque_limit": robot.torque_limit if math.isfinite(robot.torque_limit) else None,
+               "robot.torque_rate_limit": (robot.torque_rate_limit if math.isfinite(robot.torque_rate_limit)
+                                           else None)}
+    changes = {}
+    for entry in dataclasses.fields(controllers):
+        section = getattr(controllers, entry.name)
+        values = {f.name: sources[f.metadata["from"]] for f in dataclasses.fields(section)
+                  if f.metadata.get("from") in sources
+                  and (f.metadata["from"] == "timing.Ts" or getattr(section, "constrained", False))}
+        if any(getattr(section, name) != value for name, value in values.items()):
+            changes[entry.name] = dataclasses.replace(section, **values)
+    return dataclasses.replace(controllers, **changes) if changes else controllers
+
+
+def scenario_from_dict(table: dict, source: str, folder: Path = Path(".")) -> Scenario:
+    """A Scenario from a parsed TOML document (``source`` names it in errors; files it names,
+    such as a CSV trajectory, are relative to ``folder``)."""
     table = dict(table)
     controllers = table.get("controllers")
     if isinstance(controllers, dict):
         table["controllers"] = {key.replace("-", "_"): value for key, value in controllers.items()}
     try:
+        if isinstance(table.get("trajectory"), dict):
+            table["trajectory"] = trajectory_from_table(table["trajectory"], "scenario.trajectory", folder)
         return from_table(Scenario, table, "scenario")
     except ValueError as error:
-        raise ValueError(f"{source}: {str(error).removeprefix('scenario.').removeprefix('scenario: ')}") from None
+        raise BadInput(f"{source}: {str(error).removeprefix('scenario.').removeprefix('scenario: ')}") from None
 
 
 def shipped_scenarios() -> list[str]:
@@ -300,14 +265,14 @@ def scenario_path(name_or_path: str) -> Path:
     path = Path(name_or_path)
     if path.suffix == ".toml" or path.parent != Path("."):
         if path.is_dir():
-            raise ValueError(f"scenario file {str(path)!r} is a folder, expected a .toml file")
+            raise BadInput(f"scenario file {str(path)!r} is a folder, expected a .toml file")
         if not path.is_file():
-            raise ValueError(f"scenario file {str(path)!r} does not exist")
+            raise BadInput(f"scenario file {str(path)!r} does not exist")
         return path
     shipped = DATA / f"{name_or_path}.toml"
     if not shipped.is_file():
         names = shipped_scenarios()
-        raise ValueError(f"unknown scenario {name_or_path!r}{did_you_mean(name_or_path, names)}; "
+        raise BadInput(f"unknown scenario {name_or_path!r}{did_you_mean(name_or_path, names)}; "
                          f"shipped: {', '.join(names)}, or give a path to a .toml file")
     return shipped
 
@@ -319,14 +284,44 @@ def read_scenario_table(name_or_path: str) -> dict:
     try:
         table = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{path}: TOML syntax error: {error}") from None
+        raise BadInput(f"{path}: TOML syntax error: {error}") from None
     except UnicodeDecodeError as error:
-        raise ValueError(f"{path}: not a UTF-8 text file (byte {error.start}: "
+        raise BadInput(f"{path}: not a UTF-8 text file (byte {error.start}: "
                          f"{error.object[error.start]:#04x})") from None
     table.setdefault("name", path.stem)
     return table
 
 
 def load_scenario(name_or_path: str) -> Scenario:
-    """Load and validate a scenario by shipped name or path."""
-    return scenario_from_dict(read_scenario_table(name_or_path), str(scenario_path(name_or_path)))
+    """Load and validate a scenario by shipped name or path.
+
+    Parameters
+    ----------
+    name_or_path : str
+        A shipped scenario ("paper-identical", "paper-best") or the path of a ``.toml`` file
+        (copy a shipped one from ``scenarios/definition/data/`` and edit it).
+
+    Returns
+    -------
+    Scenario
+        Frozen; ``dataclasses.replace`` gives a changed copy (validated again).
+
+    Raises
+    ------
+    BadInput
+        A file that does not parse, or any field outside its allowed range (the message
+        names the file, the field, the value and the range).
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> scenario = load_scenario("paper-identical")
+    >>> scenario.timing.Ts, scenario.controllers.mpc.horizon, scenario.controllers.h2.Qy
+    (0.01, 10, 0.05)
+    >>> pushed = dataclasses.replace(scenario, name="pushed",
+    ...                              noise=dataclasses.replace(scenario.noise, process_std=0.01))
+    >>> pushed.noise.process_std, pushed.noise.measurement_std
+    (0.01, 5e-05)
+    """
+    path = scenario_path(name_or_path)
+    return scenario_from_dict(read_scenario_table(name_or_path), str(path), path.parent)

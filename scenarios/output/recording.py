@@ -66,6 +66,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
+from moving_slide.errors import BadInput
 from scenarios.evaluation.metrics import RunMetrics
 from scenarios.simulation.runlog import RunLog
 
@@ -117,7 +118,8 @@ REFERENCE_COLOR = OKABE_ITO["black"]
 ACTUAL_COLOR = OKABE_ITO["vermillion"]
 MEASURED_COLOR = OKABE_ITO["sky blue"]
 DRIVE_COLORS = tuple(OKABE_ITO[c] for c in ("orange", "bluish green", "blue", "reddish purple"))
-_THIN = rr.components.Radius.ui_points(1.5)
+_points = rr.components.Radius.ui_points  # a radius in UI points (constant on screen)
+_THIN = _points(1.5)
 _UNIT = re.compile(r"^(?P<channel>.*?)\s*\[(?P<unit>[^]]*)\]$")
 _MILLI_UNITS = {"m": "mm", "rad": "mrad", "m/s": "mm/s", "rad/s": "mrad/s"}
 _UNIT_GROUP = {"mm": "pose", "mrad": "pose", "mm/s": "velocity", "mrad/s": "velocity"}
@@ -256,7 +258,7 @@ def expected_rows(log: RunLog, *, with_links: bool, with_reference_path: bool) -
 
 
 def _check(log: RunLog, link_points: np.ndarray | None, reference_path: np.ndarray | None) -> None:
-    """ValueError naming the field whose shape does not fit ``log.steps`` rows."""
+    """BadInput naming the field whose shape does not fit ``log.steps`` rows."""
     n = log.steps
     shapes = {
         "t": (log.t, (n,)), "reference": (log.reference, (n, 3)), "y": (log.y, (n, 3)),
@@ -265,17 +267,17 @@ def _check(log: RunLog, link_points: np.ndarray | None, reference_path: np.ndarr
     }
     for name, (array, shape) in shapes.items():
         if np.shape(array) != shape:
-            raise ValueError(f"RunLog.{name} has shape {np.shape(array)}, expected {shape} (steps={n})")
+            raise BadInput(f"RunLog.{name} has shape {np.shape(array)}, expected {shape} (steps={n})")
     for name, array in log.disturbances.items():
         if np.ndim(array) != 2 or np.shape(array)[0] != n:
-            raise ValueError(f"RunLog.disturbances[{name!r}] has shape {np.shape(array)}, expected ({n}, k)")
+            raise BadInput(f"RunLog.disturbances[{name!r}] has shape {np.shape(array)}, expected ({n}, k)")
     for name, array in log.extras.items():
         if np.ndim(array) not in (1, 2) or np.shape(array)[0] != n:
-            raise ValueError(f"RunLog.extras[{name!r}] has shape {np.shape(array)}, expected ({n},) or ({n}, k)")
+            raise BadInput(f"RunLog.extras[{name!r}] has shape {np.shape(array)}, expected ({n},) or ({n}, k)")
     if link_points is not None and np.shape(link_points) != (n, 4, 3, 2):
-        raise ValueError(f"link_points has shape {np.shape(link_points)}, expected ({n}, 4, 3, 2)")
+        raise BadInput(f"link_points has shape {np.shape(link_points)}, expected ({n}, 4, 3, 2)")
     if reference_path is not None and (np.ndim(reference_path) != 2 or np.shape(reference_path)[1] != 2):
-        raise ValueError(f"reference_path has shape {np.shape(reference_path)}, expected (M, 2)")
+        raise BadInput(f"reference_path has shape {np.shape(reference_path)}, expected (M, 2)")
 
 
 def robot_bounds(link_points: np.ndarray | None) -> rrb.VisualBounds2D | None:
@@ -383,7 +385,8 @@ def blueprint(log: RunLog, bounds: rrb.VisualBounds2D | None = None,
         row_shares=[3, 2, 2],
     )
     right = rrb.Tabs(*(rrb.Vertical(*views, name=tab) for tab, views in tabs.items()))
-    return rrb.Blueprint(rrb.Horizontal(robot, right, column_shares=[2, 3]), rrb.TimePanel(timeline=TIME, state="collapsed"),
+    return rrb.Blueprint(rrb.Horizontal(robot, right, column_shares=[2, 3]),
+                         rrb.TimePanel(timeline=TIME, state="collapsed"),
                          rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"))
 
 
@@ -463,10 +466,12 @@ def _send_scalars(rec: rr.RecordingStream, log: RunLog, columns: Mapping[str, np
         rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=values[rows]))
 
 
-def _send_events(rec: rr.RecordingStream, path: str, times: list[float], texts: list[str], level: str, Ts: float) -> None:
+def _send_events(rec: rr.RecordingStream, path: str, times: list[float], texts: list[str], level: str,
+                 Ts: float) -> None:
     if not times:
         return
-    index = [rr.TimeColumn(TIME, duration=times), rr.TimeColumn(STEP, sequence=np.rint(np.asarray(times) / Ts).astype(np.int64))]
+    index = [rr.TimeColumn(TIME, duration=times),
+             rr.TimeColumn(STEP, sequence=np.rint(np.asarray(times) / Ts).astype(np.int64))]
     rec.send_columns(path, indexes=index, columns=rr.TextLog.columns(text=texts, level=[level] * len(texts)))
 
 
@@ -475,13 +480,13 @@ def _send_robot(rec: rr.RecordingStream, log: RunLog, link_points: np.ndarray | 
     index = [rr.TimeColumn(TIME, duration=log.t[rows]), rr.TimeColumn(STEP, sequence=rows)]
     actual, reference = log.y[rows, :2], log.reference[rows, :2]
     rec.send_columns(PLATFORM_ACTUAL, indexes=index, columns=rr.Points2D.columns(positions=actual))
-    rec.log(PLATFORM_ACTUAL, rr.Points2D.from_fields(colors=[ACTUAL_COLOR], radii=rr.components.Radius.ui_points(4.0)), static=True)
+    rec.log(PLATFORM_ACTUAL, rr.Points2D.from_fields(colors=[ACTUAL_COLOR], radii=_points(4.0)), static=True)
     rec.send_columns(PLATFORM_REFERENCE, indexes=index, columns=rr.Points2D.columns(positions=reference))
-    rec.log(PLATFORM_REFERENCE, rr.Points2D.from_fields(colors=[REFERENCE_COLOR], radii=rr.components.Radius.ui_points(3.0)), static=True)
+    rec.log(PLATFORM_REFERENCE, rr.Points2D.from_fields(colors=[REFERENCE_COLOR], radii=_points(3.0)), static=True)
     rec.send_columns(ERROR_ARROW, indexes=index,
                      columns=rr.Arrows2D.columns(origins=reference, vectors=magnified * (actual - reference)))
     rec.log(ERROR_ARROW, rr.Arrows2D.from_fields(colors=[ACTUAL_COLOR], labels=[f"error x{magnified:g}"],
-                                                 show_labels=[True], radii=rr.components.Radius.ui_points(1.5)), static=True)
+                                                 show_labels=[True], radii=_points(1.5)), static=True)
     rec.log(TRAVELLED_PATH, rr.LineStrips2D([log.y[:, :2]], colors=[ACTUAL_COLOR], radii=_THIN), static=True)
     # zoom: the frame moves so that the reference point sits at the view's centre, in mm
     rec.send_columns(ZOOM_FRAME, indexes=index, columns=rr.Transform3D.columns(
@@ -490,18 +495,19 @@ def _send_robot(rec: rr.RecordingStream, log: RunLog, link_points: np.ndarray | 
     previous = log.y[np.concatenate([rows[:1], rows[:-1]]), :2]  # the frame drawn before
     segments = np.stack([previous, actual], axis=1)
     rec.send_columns(ZOOM_TRAVELLED, indexes=index, columns=rr.LineStrips2D.columns(strips=segments))
-    rec.log(ZOOM_TRAVELLED, rr.LineStrips2D.from_fields(colors=[ACTUAL_COLOR], radii=rr.components.Radius.ui_points(1.2),
-                                                        draw_order=1.0), static=True)
+    rec.log(ZOOM_TRAVELLED, rr.LineStrips2D.from_fields(colors=[ACTUAL_COLOR], radii=_points(1.2), draw_order=1.0),
+            static=True)
     if link_points is None:
         return
     links = link_points[rows]
     n = rows.size
-    rec.send_columns(CHAINS, indexes=index, columns=rr.LineStrips2D.columns(strips=links.reshape(n * 4, 3, 2)).partition(np.full(n, 4)))
-    rec.log(CHAINS, rr.LineStrips2D.from_fields(colors=[(120, 120, 120)], radii=rr.components.Radius.ui_points(2.5)), static=True)
+    strips = rr.LineStrips2D.columns(strips=links.reshape(n * 4, 3, 2)).partition(np.full(n, 4))
+    rec.send_columns(CHAINS, indexes=index, columns=strips)
+    rec.log(CHAINS, rr.LineStrips2D.from_fields(colors=[(120, 120, 120)], radii=_points(2.5)), static=True)
     pins = links[:, :, 2, :]
     outline = np.concatenate([pins, pins[:, :1]], axis=1)  # (n, 5, 2): closed through the 4 pins
     rec.send_columns(PLATFORM_OUTLINE, indexes=index, columns=rr.LineStrips2D.columns(strips=outline))
-    rec.log(PLATFORM_OUTLINE, rr.LineStrips2D.from_fields(colors=[(60, 60, 60)], radii=rr.components.Radius.ui_points(2.5)), static=True)
+    rec.log(PLATFORM_OUTLINE, rr.LineStrips2D.from_fields(colors=[(60, 60, 60)], radii=_points(2.5)), static=True)
 
 
 def write_recording(
@@ -516,14 +522,31 @@ def write_recording(
     """Write ``log`` to the ``.rrd`` file ``path`` through a recording stream of its own; the
     file is complete (footer written) on return. ``settings`` (label -> value, e.g.
     :func:`scenarios.output.run_settings.run_settings`) and the final ``metrics`` go into the
-    run panel. Raises ValueError on inconsistent shapes and OSError if the file cannot be
+    run panel. Raises BadInput on inconsistent shapes and OSError if the file cannot be
     written (disk full): it is written beside ``path`` and renamed when whole, so ``path``
     never holds a truncated recording.
 
     Examples
     --------
-    >>> write_recording(Path("run.rrd"), log, slide.link_points(log.y), reference.path,
-    ...                 settings=run_settings(scenario, "mpc", 1), metrics=run_metrics(log))  # doctest: +SKIP
+    >>> import tempfile
+    >>> from robot import MovingSlide
+    >>> from scenarios.definition.disturbances import NoiseSettings
+    >>> from scenarios.definition.reference import scenario_reference
+    >>> from scenarios.definition.settings import Scenario
+    >>> from scenarios.definition.trajectory import STrajectory
+    >>> from scenarios.evaluation.metrics import run_metrics
+    >>> from scenarios.output.run_settings import run_settings
+    >>> from scenarios.simulation.build import build_controller
+    >>> from scenarios.simulation.loop import simulate
+    >>> short = Scenario(name="short", trajectory=STrajectory(rest=0.1, motion=1.0, ramp=0.25),
+    ...                  noise=NoiseSettings(windows=((0.5, 0.7),)))
+    >>> slide, reference = MovingSlide(short.robot.parameters), scenario_reference(short)
+    >>> log = simulate(short, build_controller("mpc", short, slide), 1, slide, reference)
+    >>> path = write_recording(Path(tempfile.mkdtemp()) / "short.rrd", log, None, reference.path,
+    ...                        settings=run_settings(short, "mpc", 1), metrics=run_metrics(log))
+    >>> summary = read_recording_summary(path)
+    >>> summary["complete"], summary["has_blueprint"], summary["rows"]["error/x"] == log.steps
+    (True, True, True)
     """
     _check(log, link_points, reference_path)
     path = Path(path)
@@ -540,12 +563,13 @@ def write_recording(
         rec.log(META, rr.TextDocument(run_document(log, settings, metrics, magnified),
                                       media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log(ROBOT, rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
-        rec.log(ZOOM_CENTRE, rr.Points2D([[0.0, 0.0]], colors=[REFERENCE_COLOR], radii=rr.components.Radius.ui_points(5.0),
+        rec.log(ZOOM_CENTRE, rr.Points2D([[0.0, 0.0]], colors=[REFERENCE_COLOR], radii=_points(5.0),
                                          labels=["reference now"]), static=True)
         if reference_path is not None:
-            rec.log(REFERENCE_PATH, rr.LineStrips2D([reference_path], colors=[REFERENCE_COLOR], radii=_THIN), static=True)
+            rec.log(REFERENCE_PATH, rr.LineStrips2D([reference_path], colors=[REFERENCE_COLOR], radii=_THIN),
+                    static=True)
             rec.log(ZOOM_REFERENCE, rr.LineStrips2D([reference_path], colors=[REFERENCE_COLOR],  # wider, drawn under
-                                                    radii=rr.components.Radius.ui_points(3.0), draw_order=0.0), static=True)
+                                                    radii=_points(3.0), draw_order=0.0), static=True)
         if log.steps:
             _send_scalars(rec, log, columns)
             _send_robot(rec, log, link_points, magnified)
@@ -553,7 +577,8 @@ def write_recording(
         _send_events(
             rec, NOISE_WINDOWS,
             [t for window in log.noise_windows for t in window],
-            [f"noise window {i + 1} {edge} ({a:g}-{b:g} s)" for i, (a, b) in enumerate(log.noise_windows) for edge in ("start", "end")],
+            [f"noise window {i + 1} {edge} ({a:g}-{b:g} s)" for i, (a, b) in enumerate(log.noise_windows)
+             for edge in ("start", "end")],
             "WARN", log.Ts,
         )
         rec.flush()
@@ -611,7 +636,7 @@ def read_scalar_series(path: Path, entity: str) -> tuple[np.ndarray, np.ndarray]
         times.append(batch.column(TIME).cast(pa.int64()).to_numpy() / 1e9)
         values.append(scalars.flatten().to_numpy().reshape(len(scalars), -1))
     if not times:
-        raise ValueError(f"no time series {entity!r} in {path}")
+        raise BadInput(f"no time series {entity!r} in {path}")
     t, v = np.concatenate(times), np.concatenate(values)
     order = np.argsort(t, kind="stable")
     return t[order], (v[order, 0] if v.shape[1] == 1 else v[order])

@@ -11,7 +11,9 @@ import dataclasses
 import math
 import re
 
+from moving_slide.errors import BadInput
 from scenarios.definition.settings import Scenario, scenario_from_dict
+from scenarios.definition.trajectory import CsvTrajectory, Trajectory
 from scenarios.evaluation.metrics import AXES, TRANSITION_HALF_WIDTH_S
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.simulation.runlog import RunLog
@@ -49,19 +51,47 @@ def run_status(log: RunLog) -> dict:
     return {"code": "diverged", "t": reached, "reason": log.status.removeprefix("diverged: ")}
 
 
+def _table(settings: object) -> dict:
+    """A settings dataclass as its scenario-file table: the fields a file may write (not those
+    set from elsewhere, marked ``from``, such as a section's ``Ts``), nested tables alike."""
+    table = {}
+    for f in dataclasses.fields(settings):
+        if not f.init or "from" in f.metadata:
+            continue
+        value = getattr(settings, f.name)
+        table[f.name] = _table(value) if dataclasses.is_dataclass(value) else value
+    return table
+
+
+def _trajectory_table(trajectory: Trajectory) -> dict:
+    """``[trajectory]`` as a file writes it: its ``kind`` and fields (a CSV path with its
+    samples and their lines in the file: the JSON stands alone, without the file)."""
+    return {"kind": trajectory.kind, **_table(trajectory)}
+
+
 def scenario_json(scenario: Scenario) -> dict:
-    """Every field of ``scenario`` after defaults: what a run needs to be made again. A field
-    that is infinite or None (``torque_limit``: no limit, ``encoder_resolution``: exact) is
-    left out, as a scenario file leaves it out: neither JSON nor TOML has them, and the
-    default it falls back to is that value."""
+    """Every field of ``scenario`` after defaults, as a scenario file writes it: what a run
+    needs to be made again. A field that is infinite or None (``torque_limit``: no limit,
+    ``encoder_resolution``: exact) is left out, as a scenario file leaves it out: neither JSON
+    nor TOML has them, and the default it falls back to is that value."""
     def finite_only(table: dict) -> dict:
         return {key: finite_only(value) if isinstance(value, dict) else value for key, value in table.items()
                 if value is not None and not (isinstance(value, float) and math.isinf(value))}
-    return finite_only(dataclasses.asdict(scenario))
+    return finite_only({**_table(scenario), "trajectory": _trajectory_table(scenario.trajectory)})
 
 
 def scenario_from_json(document: dict) -> Scenario:
-    """The Scenario of a ``resolved_scenario`` block (checked as a scenario file is)."""
+    """The Scenario of a ``resolved_scenario`` block (checked as a scenario file is; a CSV
+    path from the samples the block holds, not from its file)."""
+    trajectory = document.get("trajectory")
+    if isinstance(trajectory, dict) and trajectory.get("kind") == "csv" and "samples" in trajectory:
+        fields = {key: value for key, value in trajectory.items() if key != "kind"}
+        try:
+            path = CsvTrajectory(**{**fields, "samples": tuple(map(tuple, fields["samples"])),
+                                    "lines": tuple(fields.get("lines", ()))})
+        except (TypeError, ValueError) as error:
+            raise BadInput(f"resolved_scenario: trajectory: {error}") from None
+        document = {**document, "trajectory": path}
     return scenario_from_dict(document, "resolved_scenario")
 
 

@@ -5,14 +5,17 @@ Examples
 --------
 >>> from scenarios.definition.settings import load_scenario
 >>> run_settings(load_scenario("paper-identical"), "mpc", 1)["MPC"]
-'Np 10, Qy 0.05, Qu 0.0001, preview off'
+'Np 10, Qy 0.05, Qu 0.0001, preview off, model sdc'
 """
 
 from __future__ import annotations
 
 import dataclasses
 
-from scenarios.definition.settings import MPCEntry, Scenario, StaticEntry, TunedMPCEntry
+from controllers.mpc import MPCSettings
+from controllers.sections import StaticEntry
+from controllers.tuned_mpc import TunedMPCSettings
+from scenarios.definition.settings import Scenario
 
 
 def _weight(value: object) -> str:
@@ -22,11 +25,11 @@ def _weight(value: object) -> str:
 def controller_settings(scenario: Scenario, controller: str) -> str:
     """One line: the weights, Np and a of ``controller``'s entry."""
     entry = scenario.controllers.entry(controller)
-    if isinstance(entry, MPCEntry):
+    if isinstance(entry, MPCSettings):
         text = (f"Np {entry.horizon}, Qy {_weight(entry.Qy)}, Qu {_weight(entry.Qu)}, "
                 f"preview {'on' if entry.preview else 'off'}, model {entry.model}"
                 + (", constrained" if entry.constrained else ""))
-        if isinstance(entry, TunedMPCEntry):
+        if isinstance(entry, TunedMPCSettings):
             nominal = f"{entry.nominal_error_std:g}" if entry.nominal_error_std else "from the noise"
             text += (f", tuned: forgetting {entry.forgetting:g}, q_y in [{entry.q_y_min:g}, "
                      f"{entry.q_y_max:g}], nominal error std {nominal}")
@@ -59,13 +62,18 @@ def noise_settings(scenario: Scenario) -> str:
             f"x{noise.amplification:g} in {windows} s")
 
 
-def run_settings(scenario: Scenario, controller: str, seed: int) -> dict[str, str]:
-    """Label -> value of every setting that decides the run of ``controller``."""
+def run_settings(scenario: Scenario, controller: str, seed: int, *, registered: bool = True) -> dict[str, str]:
+    """Label -> value of every setting that decides the run of ``controller``; ``registered``
+    False: a controller object of the caller's, whose settings are not the scenario's."""
     timing = scenario.timing
-    label = {"mpc": "MPC", "mpc-tuned": "tuned MPC"}.get(controller, f"{controller} gain")
+    if registered:
+        label = {"mpc": "MPC", "mpc-tuned": "tuned MPC"}.get(controller, f"{controller} gain")
+        entry = controller_settings(scenario, controller)
+    else:
+        label, entry = controller, "the caller's own controller object (settings not in the scenario)"
     return {
         "seed": str(seed),
-        label: controller_settings(scenario, controller),
+        label: entry,
         "timing": f"Ts {timing.Ts:g} s, physics step {timing.physics_step:g} s, {timing.integrator}",
         "noise": noise_settings(scenario),
         "robot": robot_differences(scenario),

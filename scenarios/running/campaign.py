@@ -39,12 +39,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from moving_slide.errors import BadInput
 from scenarios.definition.campaign import Campaign, Cell, scenario_digest
 from scenarios.definition.settings import Scenario
+from synthesis.registry import METHODS
 
 CAMPAIGN_VERSION = 1
 RECORD_CHOICES = ("none", "failed", "all")
-STATIC = ("h2", "hinf", "anisotropic")
+STATIC = tuple(METHODS)  # the static controllers: one per registered synthesis method
 MANIFEST = "campaign.json"
 PARTS = "parts"
 RUNS = "runs.parquet"
@@ -159,21 +161,21 @@ def manifest(campaign: Campaign) -> dict[str, Any]:
 def prepare_folder(campaign: Campaign, folder: Path, resume: bool) -> set[str]:
     """Check (or create) the results folder; the group keys already done there."""
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"campaign folder {str(folder)!r} is a file, not a folder")
+        raise BadInput(f"campaign folder {str(folder)!r} is a file, not a folder")
     existing = folder / MANIFEST
     if existing.is_file():
         try:
             digest = json.loads(existing.read_text())["digest"]
         except (OSError, ValueError, KeyError) as error:
-            raise ValueError(f"campaign folder {str(folder)!r}: unreadable {MANIFEST} ({error})") from None
+            raise BadInput(f"campaign folder {str(folder)!r}: unreadable {MANIFEST} ({error})") from None
         if digest != campaign.digest:
-            raise ValueError(f"campaign folder {str(folder)!r} holds a different campaign; "
+            raise BadInput(f"campaign folder {str(folder)!r} holds a different campaign; "
                              "choose another folder")
         if not resume:
-            raise ValueError(f"campaign folder {str(folder)!r} holds this campaign already; "
+            raise BadInput(f"campaign folder {str(folder)!r} holds this campaign already; "
                              "resume it, or choose another folder")
     elif folder.is_dir() and any(folder.iterdir()):
-        raise ValueError(f"campaign folder {str(folder)!r} is not empty and holds no campaign")
+        raise BadInput(f"campaign folder {str(folder)!r} is not empty and holds no campaign")
     (folder / PARTS).mkdir(parents=True, exist_ok=True)
     _write_atomic(folder / MANIFEST, json.dumps(manifest(campaign), indent=1).encode())
     for stale in (folder / PARTS).glob("*.tmp"):  # a part being written when the campaign died
@@ -239,7 +241,7 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[Any]:
         try:
             client = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
         except (OSError, TimeoutError) as error:
-            raise ValueError(f"scheduler {scheduler!r}: unreachable within {SCHEDULER_TIMEOUT_S:g} s "
+            raise BadInput(f"scheduler {scheduler!r}: unreachable within {SCHEDULER_TIMEOUT_S:g} s "
                              f"({type(error).__name__})") from None
         try:
             yield client
@@ -298,11 +300,11 @@ def run_campaign(campaign: Campaign, folder: Path, *, workers: int | None = None
     cleanly: finished groups are kept and merged, the report says ``interrupted``.
     """
     if record not in RECORD_CHOICES:
-        raise ValueError(f"record: must be one of {', '.join(RECORD_CHOICES)}, got {record!r}")
+        raise BadInput(f"record: must be one of {', '.join(RECORD_CHOICES)}, got {record!r}")
     if workers is not None and (isinstance(workers, bool) or not 1 <= workers <= 1024):
-        raise ValueError(f"workers: must be an integer in [1, 1024], got {workers!r}")
+        raise BadInput(f"workers: must be an integer in [1, 1024], got {workers!r}")
     if workers is not None and scheduler is not None:
-        raise ValueError("workers and scheduler: give one of them (a scheduler brings its own workers)")
+        raise BadInput("workers and scheduler: give one of them (a scheduler brings its own workers)")
     folder = Path(folder)
     done = prepare_folder(campaign, folder, resume)
     groups = plan(campaign)

@@ -35,13 +35,14 @@ class RunLog:
     loop_violation: np.ndarray    # (N,) loop-closure violation after the step [m]
     disturbances: dict[str, np.ndarray] = field(default_factory=dict)  # active stream -> (N, channels), own units
     disturbance_labels: dict[str, tuple[str, ...]] = field(default_factory=dict)  # "x [m]" per channel
-    marks: tuple[tuple[float, str], ...] = ()          # segment changes (time, label)
+    marks: tuple[tuple[float, str], ...] = ()          # segment starts and the stop (time, label)
     noise_windows: tuple[tuple[float, float], ...] = ()  # (start, end) of amplified noise [s]
     status: str = "completed"     # "completed", "diverged: <why>" or "interrupted"
     wall_s: float = 0.0           # wall time of the stepping loop
     extras: dict[str, np.ndarray] = field(default_factory=dict)  # controller-specific series, e.g. tuned q_y
     torque_limit: float = math.inf  # the drives' limit [N m] (inf: none)
     robot: dict = field(default_factory=dict)  # the simulated robot's actual parameters (robot_description)
+    changes: tuple[float, ...] = ()  # times the reference path's shape changes (ReferenceSamples.changes) [s]
 
     @property
     def steps(self) -> int:

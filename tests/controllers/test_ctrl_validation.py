@@ -21,7 +21,6 @@ from controllers import MPC, MPCSettings, StaticFeedback, TunedMPC, TunedMPCSett
     ({"Qu": "big"}, r"MPCSettings.Qu = 'big': must be a finite scalar > 0"),
     ({"preview": "yes"}, r"MPCSettings.preview = 'yes': must be True or False"),
     ({"constrained": 1}, r"MPCSettings.constrained = 1: must be True or False"),
-    ({"constrained": True}, r"MPCSettings.constrained = True: needs torque_limit or torque_rate_limit"),
     ({"torque_limit": -1.0}, r"MPCSettings.torque_limit = -1.0: must be None, a finite number > 0 or 4 of them"),
     ({"torque_limit": (1.0, 2.0, 3.0)}, r"MPCSettings.torque_limit = \(1.0, 2.0, 3.0\): must be None, a finite"),
     ({"torque_limit": True}, r"MPCSettings.torque_limit = True: must be None"),
@@ -34,15 +33,21 @@ def test_bad_mpc_settings(kwargs, match):
         MPCSettings(**kwargs)
 
 
+def test_a_constrained_mpc_needs_a_limit():
+    """The limits come with the robot (a scenario's [robot]), so the MPC built without any refuses."""
+    with pytest.raises(ValueError, match=r"mpc: constrained = True needs a torque_limit or a torque_rate_limit"):
+        MPC(MPCSettings(constrained=True), lambda y, yd: (np.eye(6), np.zeros((6, 4))), name="mpc")
+
+
 @pytest.mark.parametrize("kwargs, match", [
     ({"q_y_min": 0.1, "q_y_max": 0.01}, r"q_y_min, q_y_max = 0.1, 0.01: must satisfy 0 < q_y_min < q_y_max"),
     ({"q_y_min": 0.0}, r"must satisfy 0 < q_y_min < q_y_max"),
-    ({"q_y_min": 0.06}, r"TunedMPCSettings.mpc.Qy = 0.05: must lie in \[q_y_min, q_y_max\] = \[0.06, 0.1\]"),
+    ({"q_y_min": 0.06}, r"TunedMPCSettings.Qy = 0.05: must lie in \[q_y_min, q_y_max\] = \[0.06, 0.1\]"),
     ({"forgetting": 1.0}, r"TunedMPCSettings.forgetting = 1.0: must lie in \(0, 1\)"),
     ({"forgetting": 0.0}, r"TunedMPCSettings.forgetting = 0.0: must lie in \(0, 1\)"),
     ({"nominal_error_std": -1.0}, r"TunedMPCSettings.nominal_error_std = -1.0: must be > 0"),
     ({"nominal_error_std": float("nan")}, r"TunedMPCSettings.nominal_error_std = nan: must be a finite number"),
-    ({"mpc": MPCSettings(Qy=0.05 * np.eye(3))}, r"TunedMPCSettings.mpc.Qy = .*must be a scalar q_y_nominal > 0"),
+    ({"Qy": 0.05 * np.eye(3)}, r"TunedMPCSettings.Qy = .*must be a scalar q_y_nominal > 0"),
 ])
 def test_bad_tuned_settings(kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -16,6 +16,7 @@ import pytest
 
 import scenarios.simulation.gains
 import synthesis.statefbk as statefbk
+from moving_slide.errors import EXIT_SYNTHESIS_FAILED
 from scenarios.cli.main import main
 from synthesis.plant import GeneralisedPlant, paper_plant
 from synthesis.statefbk import SynthesisError, SynthesisResult, design
@@ -40,7 +41,8 @@ def force_status(monkeypatch: pytest.MonkeyPatch, statuses: list[str | None]) ->
 
 
 STATUS_CASES = [
-    ("infeasible", "h2", ["infeasible"], 1, r"^h2: infeasible \(status infeasible\) for this plant, weights and a = 0.25$"),
+    ("infeasible", "h2", ["infeasible"], 1,
+     r"^h2: infeasible \(status infeasible\) for this plant, weights and a = 0.25$"),
     ("infeasible-inaccurate", "hinf", ["infeasible_inaccurate"], 1,
      r"^hinf: infeasible \(status infeasible_inaccurate\)"),
     ("unbounded", "anisotropic", ["unbounded"], 1, r"^anisotropic: infeasible \(status unbounded\)"),
@@ -126,7 +128,8 @@ def test_the_cli_reports_a_failed_synthesis_and_caches_nothing(
     monkeypatch.setenv("MOVING_SLIDE_CACHE", str(tmp_path / "cache"))
     force_status(monkeypatch, ["infeasible"])
     out = tmp_path / "h2.rrd"
-    assert main(["run", "paper-identical", "--controller", "h2", "--out", str(out)]) == 2
+    # a synthesis failure is not bad input: its own exit code (moving_slide.errors)
+    assert main(["run", "paper-identical", "--controller", "h2", "--out", str(out)]) == EXIT_SYNTHESIS_FAILED == 4
     assert capsys.readouterr().err.strip().splitlines() == [
         "moving-slide: error: h2: infeasible (status infeasible) for this plant, weights and a = 0.25"]
     assert not out.exists() and not list(tmp_path.rglob("*.json"))

@@ -9,8 +9,15 @@ import pytest
 from test_synth_sysnorm import spectral_mean_anisotropy
 
 from synthesis.plant import paper_plant
-from synthesis.shaping import (U_MAX, ShapingFilter, anisotropic_filter, random_shape,
-                               reachable_level, white_filter, worst_case_disturbance)
+from synthesis.shaping import (
+    U_MAX,
+    ShapingFilter,
+    anisotropic_filter,
+    random_shape,
+    reachable_level,
+    white_filter,
+    worst_case_disturbance,
+)
 from synthesis.statefbk import closed_loop, h2_design
 from synthesis.sysnorm import StateSpace, anisotropic_norm, h2_norm, mean_anisotropy
 

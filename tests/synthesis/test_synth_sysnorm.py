@@ -7,8 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from synthesis.sysnorm import (StateSpace, anisotropic_norm, frequency_response, h2_norm,
-                               hinf_norm, hinf_norm_riccati, mean_anisotropy, worst_case_filter)
+from synthesis.sysnorm import (
+    StateSpace,
+    anisotropic_norm,
+    frequency_response,
+    h2_norm,
+    hinf_norm,
+    hinf_norm_riccati,
+    mean_anisotropy,
+    worst_case_filter,
+)
 
 # (states, inputs, outputs, with feedthrough D, seed): MIMO and SISO
 SIZES = [(6, 6, 7, False, 1), (4, 2, 3, True, 2), (3, 1, 1, True, 3), (5, 1, 1, False, 4),
@@ -121,7 +129,7 @@ def test_worst_case_filter_attains_norm_at_its_level(sys: StateSpace, a: float) 
 def test_random_shaping_filters_never_beat_the_norm(sys: StateSpace) -> None:
     rng = np.random.default_rng(100 + sys.n)
     m = sys.m
-    for trial in range(12):
+    for _trial in range(12):
         k = int(rng.integers(1, 4))
         filt = StateSpace(
             rng.standard_normal((k, k)) * 0.25 + np.diag(rng.uniform(-0.9, 0.9, k)) * 0.7,
@@ -159,9 +167,15 @@ def test_unresolvable_level_is_reported_as_interval() -> None:
     assert low >= anisotropic_norm(sys, 5.0).value
     with pytest.raises(ValueError, match="a: 500"):
         worst_case_filter(sys, 500.0)
-    # when the bracket is narrower than 1e-9 the level counts as resolved
-    narrow = anisotropic_norm(SYSTEMS[2], 500.0)
+    # when the bracket is narrower than 1e-9 the level counts as resolved: here |F| varies by
+    # 2e-5 over the circle (1 + 1e-5 / (z - 0.5)), so N(q) is within 1e-9 of ||F||_inf long
+    # before double precision gives out. (SYSTEMS[2] used to be this case only because its
+    # H-infinity norm was 4e-12 low: the level solver then accepted Riccati solutions past the
+    # true end of the q interval, issue 15.)
+    flat = StateSpace(np.array([[0.5]]), np.ones((1, 1)), np.array([[1e-5]]), np.ones((1, 1)))
+    narrow = anisotropic_norm(flat, 500.0)
     assert narrow.resolved and narrow.upper - narrow.value <= 1e-9 * narrow.value
+    assert narrow.upper == pytest.approx(1.0 + 2e-5, rel=1e-14)   # |F(1)| = 1 + 1e-5 / 0.5
 
 
 def test_unstable_system_is_rejected() -> None:

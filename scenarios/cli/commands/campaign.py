@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+from moving_slide.errors import BadInput
 from scenarios.cli.commands.common import EXIT_INTERRUPTED, say
 
 EXIT_RUNS_FAILED = 5  # the campaign finished, but some runs failed (a worker died twice, a synthesis failed)
@@ -85,21 +86,21 @@ def _check_figure(args: argparse.Namespace) -> None:
 def handle(args: argparse.Namespace) -> int:
     if args.target == "summary":
         if args.folder is None:
-            raise ValueError("campaign summary: give the campaign folder (moving-slide campaign summary DIR)")
+            raise BadInput("campaign summary: give the campaign folder (moving-slide campaign summary DIR)")
         _check_figure(args)
         _summary(args.folder, args)
         return 0
     if args.folder is not None:
-        raise ValueError(f"campaign: unexpected argument {str(args.folder)!r} (the results folder is --out DIR)")
+        raise BadInput(f"campaign: unexpected argument {str(args.folder)!r} (the results folder is --out DIR)")
     if args.out is None:
-        raise ValueError("campaign: --out DIR is required (the results folder)")
+        raise BadInput("campaign: --out DIR is required (the results folder)")
     from scenarios.definition.campaign import load_campaign
     from scenarios.running.campaign import estimate_seconds, plan, prepare_folder, run_campaign
 
     campaign = load_campaign(args.target)
     _check_figure(args)
     if args.workers is not None and not 1 <= args.workers <= 1024:
-        raise ValueError(f"--workers: must be an integer in [1, 1024], got {args.workers}")
+        raise BadInput(f"--workers: must be an integer in [1, 1024], got {args.workers}")
     done = prepare_folder(campaign, args.out, args.resume)  # refuses a wrong folder before any work
     todo = len([g for g in plan(campaign) if g.key not in done])
     workers = args.workers or (1 if args.scheduler else os.cpu_count() or 1)

@@ -5,29 +5,29 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from controllers.registry import CONTROLLERS
+from moving_slide.errors import BadInput
 from scenarios.cli.commands.common import (
     DEFAULT_FOLDER,
     add_scenario_arguments,
+    naming,
     say,
     scenario_and_seed,
     status_exit,
 )
 from scenarios.cli.progress import Progress
-from scenarios.definition.settings import CONTROLLERS, load_scenario
-from scenarios.evaluation.claims import evaluate
-from scenarios.evaluation.outcome import RunOutcome
-from scenarios.output.report import NULL_REASONS, claims_text, comparison_json, table
-from scenarios.output.strict_json import dumps
-from scenarios.running.experiment import check_output_path, compare
-from scenarios.simulation.build import check_controller_name
+
+if TYPE_CHECKING:
+    from scenarios.evaluation.outcome import RunOutcome
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "compare", help="run all five controllers on a scenario and check the paper's claims",
-        description="Run mpc, mpc-tuned, h2, hinf and anisotropic on the same scenario and "
-                    "noise; print metrics and the paper's claims; write one .rrd per run.")
+        "compare", help="run every controller on a scenario and check the paper's claims",
+        description=f"Run {', '.join(CONTROLLERS)} on the same scenario and noise; print "
+                    "metrics and the paper's claims; write one .rrd per run.")
     add_scenario_arguments(parser)
     parser.add_argument("--controllers", type=str, default=None, metavar="A,B,...",
                         help=f"a subset, comma-separated (default: all of {','.join(CONTROLLERS)})")
@@ -61,16 +61,15 @@ class _Progress:
 
 def controller_subset(text: str | None) -> tuple[str, ...]:
     """The controllers of ``--controllers a,b`` in the order given (all without it)."""
+    from scenarios.simulation.build import check_controller_name
     if text is None:
-        return CONTROLLERS
+        return tuple(CONTROLLERS)
     names = [part.strip() for part in text.split(",") if part.strip()]
     if not names:
-        raise ValueError(f"--controllers: give one or more of {','.join(CONTROLLERS)}, got {text!r}")
-    for name in names:
-        try:
+        raise BadInput(f"--controllers: give one or more of {','.join(CONTROLLERS)}, got {text!r}")
+    with naming("--controllers"):
+        for name in names:
             check_controller_name(name)
-        except ValueError as error:
-            raise ValueError(f"--controllers: {error}") from None
     return tuple(dict.fromkeys(names))
 
 
@@ -78,26 +77,34 @@ def output_folder(folder: Path | None) -> Path:
     """The recordings' folder, created (with its parents) if missing, as ``run`` does."""
     folder = DEFAULT_FOLDER if folder is None else folder
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"--out {str(folder)!r}: is a file, not a folder")
+        raise BadInput(f"--out {str(folder)!r}: is a file, not a folder")
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as error:
-        raise ValueError(f"--out {str(folder)!r}: cannot create the folder ({error.strerror})") from None
+        raise BadInput(f"--out {str(folder)!r}: cannot create the folder ({error.strerror})") from None
     return folder
 
 
 def handle(args: argparse.Namespace) -> int:
+    # here, not at import: the runs need MuJoCo, Pinocchio and Rerun, --help none of them
+    from scenarios.definition.settings import load_scenario
+    from scenarios.evaluation.claims import evaluate
+    from scenarios.output.report import NULL_REASONS, claims_text, comparison_json, table
+    from scenarios.output.strict_json import dumps
+    from scenarios.running.experiment import check_output_path, compare
     scenario, seed = scenario_and_seed(args)
     controllers = controller_subset(args.controllers)
     if args.figure is not None:
         from scenarios.output.figure import check_figure_path
-        check_figure_path(args.figure)
+        with naming("--figure"):
+            check_figure_path(args.figure)
     try:
         baseline = load_scenario(scenario.baseline) if scenario.baseline else None
-    except ValueError as error:
-        raise ValueError(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
+    except BadInput as error:
+        raise BadInput(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
     folder = output_folder(args.out)
-    check_output_path(folder / "probe.rrd")
+    with naming("--out"):
+        check_output_path(folder / "probe.rrd")
 
     progress = _Progress(len(controllers))
     outcomes = compare(scenario, seed, folder, controllers, progress, progress.steps)

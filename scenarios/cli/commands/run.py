@@ -5,19 +5,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from controllers.registry import CONTROLLERS
 from scenarios.cli.commands.common import (
     DEFAULT_FOLDER,
     add_scenario_arguments,
+    naming,
     say,
     scenario_and_seed,
     status_exit,
 )
 from scenarios.cli.progress import Progress
-from scenarios.definition.settings import CONTROLLERS
-from scenarios.output.report import NULL_REASONS, run_json, table
-from scenarios.output.strict_json import dumps
-from scenarios.running.experiment import check_output_path, recording_path, run_one
-from scenarios.simulation.build import check_controller_name
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -32,13 +29,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def handle(args: argparse.Namespace) -> int:
+    # here, not at import: the run needs MuJoCo, Pinocchio and Rerun, --help none of them
+    from scenarios.output.report import NULL_REASONS, run_json, table
+    from scenarios.output.strict_json import dumps
+    from scenarios.running.experiment import check_output_path, recording_path, run_one
+    from scenarios.simulation.build import check_controller_name
     name = check_controller_name(args.controller)
     scenario, seed = scenario_and_seed(args)
     out = args.out
     if out is None:
         DEFAULT_FOLDER.mkdir(exist_ok=True)
         out = recording_path(DEFAULT_FOLDER, scenario, name, seed)
-    check_output_path(out)
+    with naming("--out"):
+        check_output_path(out)
     progress = Progress(name)
     try:
         outcome = run_one(scenario, name, seed, out, progress=progress)

@@ -4,15 +4,17 @@ sweep."""
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
-from scenarios.output.strict_json import dumps
+from moving_slide.errors import BadInput
 from synthesis.plant import GeneralisedPlant, paper_plant
-from synthesis.statefbk import SynthesisResult, design
-from synthesis.sweep import sweep
+from synthesis.registry import METHODS
+
+if TYPE_CHECKING:
+    from synthesis.result import SynthesisResult
 
 PLANTS = ["paper", "model"]
 DEFAULT_SCENARIO = "paper-identical"
-METHODS = ["h2", "hinf", "anisotropic"]
 
 
 def _levels(text: str) -> list[float]:
@@ -28,7 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "synth", help="design a state-feedback gain (H2, H-infinity, anisotropic)",
         description="State-feedback synthesis on the generalised plant (eqs. 1-3, 13): prints "
                     "gamma, the gains Kx, Kr = -Kx E and the closed loop's norms.")
-    parser.add_argument("--method", choices=METHODS, default="anisotropic")
+    parser.add_argument("--method", choices=list(METHODS), default="anisotropic",
+                        help="; ".join(f"{name}: {m.summary}" for name, m in METHODS.items()))
     parser.add_argument("--a", type=float, default=0.25,
                         help="mean anisotropy level (design level, or the level of the "
                              "reported anisotropic norm for h2/hinf); default 0.25")
@@ -50,14 +53,14 @@ def plant_from_args(args: argparse.Namespace) -> GeneralisedPlant:
     """The plant selected by --plant with the weights --qy, --qu."""
     if args.plant == "paper":
         if args.scenario is not None:
-            raise ValueError(f"--scenario {args.scenario!r}: has no effect with --plant paper (the "
+            raise BadInput(f"--scenario {args.scenario!r}: has no effect with --plant paper (the "
                              "paper's eqs. 39-41); use --plant model to design on a scenario's robot")
         return paper_plant(qy=args.qy, qu=args.qu)
     if args.plant == "model":
         from scenarios.definition.settings import load_scenario
         from scenarios.simulation.gains import model_plant
         return model_plant(load_scenario(args.scenario or DEFAULT_SCENARIO), args.qy, args.qu)
-    raise ValueError(f"--plant: must be one of {PLANTS}, got {args.plant!r}")
+    raise BadInput(f"--plant: must be one of {PLANTS}, got {args.plant!r}")
 
 
 def _summary(result: SynthesisResult) -> str:
@@ -83,6 +86,9 @@ def _echo(args: argparse.Namespace) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    from scenarios.output.strict_json import dumps
+    from synthesis.statefbk import design  # here, not at import: cvxpy, which --help needs not
+    from synthesis.sweep import sweep
     plant = plant_from_args(args)
     if args.sweep_a is not None:
         result = sweep(plant, args.sweep_a)

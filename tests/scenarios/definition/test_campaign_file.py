@@ -6,8 +6,13 @@ from pathlib import Path
 
 import pytest
 
-from scenarios.definition.campaign import (MAX_RUNS, campaign_from_dict, load_campaign,
-                                           scenario_digest, shipped_campaigns)
+from scenarios.definition.campaign import (
+    MAX_RUNS,
+    campaign_from_dict,
+    load_campaign,
+    scenario_digest,
+    shipped_campaigns,
+)
 from scenarios.definition.settings import CONTROLLERS, load_scenario
 
 

@@ -27,8 +27,10 @@ from scenarios.definition.trajectory import STrajectory
         ({"plant": {"sensor_delay": 95}}, r"plant.sensor_delay = 95: 0.95 s of delay, allowed <= 90 control periods"),
         ({"plant": {"encoder_resolution": 0.0}}, r"plant: encoder_resolution = 0.0: must lie in \(0.0"),
         ({"plant": {"encoder_resolution": -1e-4}}, r"plant: encoder_resolution = -0.0001: must lie in"),
-        ({"plant": {"randomise": {"payload_mass": 1.0}}}, r"plant: randomise.payload_mass = 1.0: must lie in \[0.0, 1.0\)"),
-        ({"plant": {"randomise": {"mass_scale": -0.1}}}, r"plant: randomise.mass_scale = -0.1: must lie in \[0.0, 1.0\)"),
+        ({"plant": {"randomise": {"payload_mass": 1.0}}},
+         r"plant: randomise.payload_mass = 1.0: must lie in \[0.0, 1.0\)"),
+        ({"plant": {"randomise": {"mass_scale": -0.1}}},
+         r"plant: randomise.mass_scale = -0.1: must lie in \[0.0, 1.0\)"),
         ({"plant": {"randomise": {"sensor_delay": 0.1}}}, r"randomise key 'sensor_delay': must be one of"),
         ({"plant": {"mass_scale": 0.0}}, r"plant: mass_scale = 0.0: must lie in \(0.0"),
         ({"plant": {"joint_friction": -0.1}}, r"plant: joint_friction = -0.1: must lie in \[0.0"),
@@ -41,8 +43,10 @@ from scenarios.definition.trajectory import STrajectory
         ({"controllers": {"mpc": {"constrained": True}}},
          r"controllers.mpc.constrained = true: needs robot.torque_limit or robot.torque_rate_limit"),
         ({"controllers": {"mpc-tuned": {"constrained": True}}}, r"controllers.mpc-tuned.constrained = true: needs"),
-        ({"controllers": {"mpc": {"model": "exact"}}}, r"controllers.mpc: model: must be one of sdc, jacobian, got 'exact'"),
-        ({"controllers": {"mpc-tuned": {"model": "sdc2"}}}, r"controllers.mpc_tuned: model: must be one of"),
+        ({"controllers": {"mpc": {"model": "exact"}}},
+         r"controllers.mpc: MPCSettings.model = 'exact': must be one of \['sdc', 'jacobian'\]"),
+        ({"controllers": {"mpc-tuned": {"model": "sdc2"}}},
+         r"controllers.mpc_tuned: MPCSettings.model = 'sdc2': must be one of"),
     ],
 )
 def test_bad_plant_and_drive_keys_are_one_line_naming_the_key(table, message):
@@ -58,10 +62,10 @@ def test_plant_keys_load_and_default_to_no_difference():
                             "controllers": {"mpc": {"constrained": True, "model": "jacobian"}}}, "ok.toml")
     assert s.plant.payload_offset == (0.01, 0.0) and dict(s.plant.randomise) == {"payload_mass": 0.2}
     assert s.robot.parameters == SlideParameters()        # the shared set, limits aside
-    mpc = s.controllers.mpc.settings(s.timing.Ts, s.robot)
+    mpc = s.controllers.mpc  # the drives' limits reach a constrained section from [robot]
     assert mpc.constrained and mpc.model == "jacobian"
     assert mpc.torque_limit == (0.3,) * 4 and mpc.torque_rate_limit == (20.0,) * 4
-    unconstrained = s.controllers.mpc_tuned.settings(s.timing.Ts, s.robot)
+    unconstrained = s.controllers.mpc_tuned
     assert unconstrained.torque_limit is None and not unconstrained.constrained
 
 
@@ -69,7 +73,7 @@ def test_reach_is_checked_with_the_scenarios_robot():
     """An S the default robot passes too close to a singularity is fine for a robot that
     accepts a smaller margin, and the other way round."""
     near = {"centre_x": 0.068}
-    with pytest.raises(ValueError, match=r"trajectory: S trajectory segment 'arc 1' .*allowed >= 0.2"):
+    with pytest.raises(ValueError, match=r"trajectory: s trajectory at t = .* \(segment 'arc 1'\), pose .*allowed >= 0.2"):
         scenario_from_dict({"name": "x", "trajectory": near}, "x.toml")
     scenario_from_dict({"name": "x", "trajectory": near, "robot": {"min_margin": 0.1}}, "x.toml")
     with pytest.raises(ValueError, match=r"trajectory: .*allowed >= 0.9"):
@@ -106,6 +110,7 @@ def test_needed_torques_give_the_reference_acceleration_in_mujoco():
             data.qvel[:] = slide.joint_velocities(samples.y[k], samples.yd[k])
             data.ctrl[:] = u[k] + extra * n[k]
             mujoco.mj_forward(model, data)
-            assert np.allclose(data.qacc[:3], samples.ydd[k], atol=5e-4 * scale), (k, extra)  # 7e-5 measured; 0.75 without damping
+            # 7e-5 measured; 0.75 without damping
+            assert np.allclose(data.qacc[:3], samples.ydd[k], atol=5e-4 * scale), (k, extra)
     need = needed_torque(SlideParameters(), differences, samples)
     assert np.all(need <= np.abs(u).max(axis=1) + 1e-15) and need.max() > 0.0
