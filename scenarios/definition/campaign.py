@@ -24,7 +24,6 @@ import dataclasses
 import hashlib
 import itertools
 import json
-import tomllib
 import typing
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,7 +31,8 @@ from typing import Any
 
 from scenarios.definition.settings import (CONTROLLERS, Scenario, read_scenario_table,
                                            scenario_from_dict)
-from scenarios.definition.tables import coerce, did_you_mean
+from scenarios.definition.files import read_toml
+from scenarios.definition.tables import canonical_keys, coerce, did_you_mean
 
 DATA = Path(__file__).parent / "data" / "campaigns"
 MAX_RUNS = 1_000_000
@@ -172,7 +172,7 @@ def _normalised_controllers(table: dict) -> dict:
     table = copy.deepcopy(table)
     controllers = table.get("controllers")
     if isinstance(controllers, dict):
-        table["controllers"] = {key.replace("-", "_"): v for key, v in controllers.items()}
+        table["controllers"] = canonical_keys(controllers, "controllers")
     return table
 
 
@@ -273,14 +273,5 @@ def load_campaign(name_or_path: str) -> Campaign:
             raise ValueError(f"unknown campaign {name_or_path!r}{did_you_mean(name_or_path, names)}; "
                              f"shipped: {', '.join(names)}, or give a path to a .toml file")
         path = shipped
-    if path.is_dir():
-        raise ValueError(f"campaign file {str(path)!r} is a folder, expected a .toml file")
-    if not path.is_file():
-        raise ValueError(f"campaign file {str(path)!r} does not exist")
-    try:
-        document = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{path}: TOML syntax error: {error}") from None
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not a UTF-8 text file") from None
+    document = read_toml("campaign file", path)
     return campaign_from_dict(document, str(path), path.parent)

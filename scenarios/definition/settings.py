@@ -9,7 +9,6 @@ names; ``mpc-tuned`` may be written with a hyphen.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,9 +16,11 @@ from controllers import MPCSettings, TunedMPCSettings
 from controllers.mpc import Weight
 from robot import SlideParameters
 from robot.plant import INTEGRATORS
-from scenarios.definition.checks import check_finite_at_least, check_positive
+from scenarios.definition.budget import check_run_budget, check_substeps
+from scenarios.definition.checks import check_finite_at_least, check_positive, check_weight_ratio
 from scenarios.definition.disturbances import NoiseSettings
-from scenarios.definition.tables import did_you_mean, from_table
+from scenarios.definition.files import check_input_file, check_name, read_toml
+from scenarios.definition.tables import canonical_keys, did_you_mean, from_table
 from scenarios.definition.trajectory import STrajectory
 
 DATA = Path(__file__).parent / "data"
@@ -49,6 +50,7 @@ class TimingSettings:
             raise ValueError(f"integrator: must be one of {', '.join(sorted(INTEGRATORS))}, "
                              f"got {self.integrator!r}")
         ratio = self.Ts / self.physics_step
+        check_substeps(self.Ts, self.physics_step, ratio)
         if ratio < 1.0 or abs(ratio - round(ratio)) > 1e-9 * ratio:
             raise ValueError(
                 f"Ts = {self.Ts!r}: must be a whole multiple (>= 1) of physics_step = "
@@ -110,6 +112,7 @@ class StaticEntry:
         check_positive("Qy", self.Qy)
         check_positive("Qu", self.Qu)
         check_finite_at_least("a", self.a, 0.0)
+        check_weight_ratio(self.Qy, self.Qu)
 
 
 @dataclass(frozen=True)
@@ -153,9 +156,7 @@ class Scenario:
     limits: Limits = Limits()
 
     def __post_init__(self) -> None:
-        if not self.name or self.name.strip(".") == "" or any(c in self.name for c in "/\\\0"):
-            raise ValueError(f"name: must be a non-empty string without '/' or '\\' (it names the "
-                             f"recordings), got {self.name!r}")
+        check_name("name", self.name)
         if self.seed < 0:
             raise ValueError(f"seed: must be an integer >= 0, got {self.seed!r}")
         if self.repeat < 1:
@@ -172,6 +173,8 @@ class Scenario:
                           ("trajectory", "shorten trajectory.motion or rest, or raise timing.Ts"))
             raise ValueError(f"{what}: the run would be {steps:.3g} control steps ({self.duration:g} s "
                              f"at Ts = {self.timing.Ts:g} s), allowed <= {MAX_STEPS:.0e} ({hint})")
+        check_run_budget(steps, self.timing.substeps,
+                         max(self.controllers.mpc.horizon, self.controllers.mpc_tuned.horizon))
         for i, (start, end) in enumerate(self.noise.windows):
             if end > self.duration + 1e-12:
                 raise ValueError(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
@@ -192,9 +195,6 @@ class Scenario:
 def scenario_from_dict(table: dict, source: str) -> Scenario:
     """A Scenario from a parsed TOML document (``source`` names it in errors)."""
     table = dict(table)
-    controllers = table.get("controllers")
-    if isinstance(controllers, dict):
-        table["controllers"] = {key.replace("-", "_"): value for key, value in controllers.items()}
     try:
         return from_table(Scenario, table, "scenario")
     except ValueError as error:
@@ -209,11 +209,7 @@ def scenario_path(name_or_path: str) -> Path:
     """The file of a shipped scenario name, or the given path; ValueError if neither exists."""
     path = Path(name_or_path)
     if path.suffix == ".toml" or path.parent != Path("."):
-        if path.is_dir():
-            raise ValueError(f"scenario file {str(path)!r} is a folder, expected a .toml file")
-        if not path.is_file():
-            raise ValueError(f"scenario file {str(path)!r} does not exist")
-        return path
+        return check_input_file("scenario file", path)
     shipped = DATA / f"{name_or_path}.toml"
     if not shipped.is_file():
         names = shipped_scenarios()
@@ -226,13 +222,7 @@ def read_scenario_table(name_or_path: str) -> dict:
     """The parsed TOML document of a scenario (shipped name or path), ``name`` filled in from
     the file name when absent; not yet validated (``scenario_from_dict`` does that)."""
     path = scenario_path(name_or_path)
-    try:
-        table = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{path}: TOML syntax error: {error}") from None
-    except UnicodeDecodeError as error:
-        raise ValueError(f"{path}: not a UTF-8 text file (byte {error.start}: "
-                         f"{error.object[error.start]:#04x})") from None
+    table = read_toml("scenario file", path)
     table.setdefault("name", path.stem)
     return table
 

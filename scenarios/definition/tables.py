@@ -5,6 +5,17 @@ annotation (with ints accepted where floats are expected, lists turned into tupl
 checks, non-finite numbers included, stay in each dataclass's ``__post_init__`` (a nan or inf
 that one lets through is still refused here). Every error is a ``ValueError`` whose
 message starts with the dotted path of the offending field.
+
+Two checks hold for every field of every table, so a new field inherits them:
+
+- **Magnitudes.** Every number is 0 or of magnitude in [MIN_MAGNITUDE, MAX_MAGNITUDE] =
+  [1e-12, 1e12], and every integer lies in [-2^63, 2^63). The settings are SI quantities of
+  a 0.3 m robot (lengths ~0.1 m, times ~1e-3..1e2 s, weights and stds ~1e-5..1e2); the range
+  keeps products of four of them (a squared weight times a squared std, a covariance of
+  squares) inside double precision's normal range (1e-308..1e308) with room to spare, so no
+  finite input overflows downstream. An integer must fit numpy's int64 (seeds, counts).
+- **Aliases.** A key may be written with '-' for '_' (``mpc-tuned``); two keys of one table
+  that name the same field (``mpc-tuned`` and ``mpc_tuned``) are refused, never merged.
 """
 
 from __future__ import annotations
@@ -18,6 +29,17 @@ from collections.abc import Mapping
 from typing import Any, TypeVar
 
 T = TypeVar("T")
+
+MIN_MAGNITUDE = 1e-12
+MAX_MAGNITUDE = 1e12
+INT_RANGE = (-(2 ** 63), 2 ** 63 - 1)
+
+
+def _check_magnitude(value: float, where: str) -> None:
+    size = abs(value)
+    if math.isfinite(size) and size != 0.0 and not MIN_MAGNITUDE <= size <= MAX_MAGNITUDE:
+        raise ValueError(f"{where}: {value!r} is out of the range of a setting: allowed 0 or "
+                         f"{MIN_MAGNITUDE:g} <= |value| <= {MAX_MAGNITUDE:g}")
 
 
 def did_you_mean(name: str, choices: typing.Iterable[str]) -> str:
@@ -63,10 +85,17 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
     if hint is float:  # nan / inf pass here: the dataclass's range check names the range
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ValueError(f"{where}: expected a number, got {value!r}")
+        if isinstance(value, int) and not INT_RANGE[0] <= value <= INT_RANGE[1]:
+            raise ValueError(f"{where}: {value!r} is out of the range of a setting: allowed 0 or "
+                             f"{MIN_MAGNITUDE:g} <= |value| <= {MAX_MAGNITUDE:g}")
+        _check_magnitude(float(value), where)
         return float(value)
     if hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ValueError(f"{where}: expected an integer, got {value!r}")
+        if not INT_RANGE[0] <= value <= INT_RANGE[1]:
+            raise ValueError(f"{where}: {value} is out of the range of an integer setting: "
+                             f"allowed [{INT_RANGE[0]}, {INT_RANGE[1]}] (int64)")
         return value
     if hint is bool or hint is str:
         if not isinstance(value, hint):
@@ -83,6 +112,7 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
         raise ValueError(f"{where}: expected a table, got {table!r}")
     hints = typing.get_type_hints(cls)
     names = [f.name for f in dataclasses.fields(cls) if f.init]
+    table = canonical_keys(table, where)
     for key in table:
         if key not in names:
             raise ValueError(
@@ -98,6 +128,20 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
         if not _finite(value):
             raise ValueError(f"{where}.{key}: must be finite, got {table[key]!r}")
     return built
+
+
+def canonical_keys(table: Mapping[str, Any], where: str) -> dict[str, Any]:
+    """``table`` with '-' in its keys read as '_'; ValueError if two keys then name one field."""
+    seen: dict[str, str] = {}
+    canonical: dict[str, Any] = {}
+    for key, value in table.items():
+        name = key.replace("-", "_")
+        if name in seen:
+            raise ValueError(f"{where}: keys {seen[name]!r} and {key!r} name the same field "
+                             f"{name!r}; keep one")
+        seen[name] = key
+        canonical[name] = value
+    return canonical
 
 
 def _finite(value: Any) -> bool:
