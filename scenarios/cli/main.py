@@ -3,13 +3,17 @@
 Each module in :mod:`scenarios.cli.commands` exposes ``register(subparsers)``, which adds its
 subparser and sets ``handler`` to a function ``(args) -> int``. Bad input raises
 ``ValueError`` with a message naming the field and the allowed range; it is printed here as
-one line, without a traceback; a Ctrl-C is one line and exit code 130.
+one line, without a traceback; a Ctrl-C, SIGTERM or SIGHUP is one line and exit code
+128 + the signal (one handler, ``commands.common.install_stop_handlers``). Nothing but the
+result goes to stdout; a closed stderr or stdout costs no output file.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from typing import NoReturn
 
@@ -35,19 +39,28 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from scenarios.cli.commands.common import install_stop_handlers, interrupted_exit, say
+
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    if in_main_thread:
+        install_stop_handlers()
     try:
         args = build_parser().parse_args(argv)
         return int(args.handler(args))
     except ValueError as error:
-        print(f"moving-slide: error: {error}", file=sys.stderr)
+        say(f"moving-slide: error: {error}")
         return 2
     except OSError as error:  # the machine failed us (disk full): not bad input
-        print(f"moving-slide: error: {error}", file=sys.stderr)
+        say(f"moving-slide: error: {error}")
         return 1
-    except KeyboardInterrupt:  # Ctrl-C outside a run's stepping loop (loading, synthesis)
-        print("moving-slide: interrupted; every recording written so far is complete",
-              file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as stop:  # a signal outside a run's stepping loop (loading, synthesis)
+        say("moving-slide: interrupted; every recording written so far is complete")
+        return interrupted_exit(getattr(stop, "signal", None))
+    finally:
+        if in_main_thread:
+            for number in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+                signal.signal(number, signal.default_int_handler if number == signal.SIGINT
+                              else signal.SIG_DFL)
 
 
 if __name__ == "__main__":

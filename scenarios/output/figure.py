@@ -3,8 +3,11 @@ over time, the noise windows shaded and the segment changes marked (matplotlib, 
 
 from __future__ import annotations
 
+import os
+import shutil
 from pathlib import Path
 
+from scenarios.definition.files import check_path_encodable, write_atomically
 from scenarios.definition.settings import Scenario
 from scenarios.simulation.runlog import RunLog
 
@@ -19,6 +22,9 @@ def _pyplot():
     return plt
 
 
+FIGURE_BYTES = 4 * 2 ** 20  # a figure's largest file (svg of a long run), with margin
+
+
 def check_figure_path(path: Path) -> None:
     """ValueError before any work if the figure cannot be written."""
     _pyplot()
@@ -29,6 +35,15 @@ def check_figure_path(path: Path) -> None:
         raise ValueError(f"--figure {str(path)!r}: {str(folder)!r} is a file, not a folder")
     if not folder.is_dir():
         raise ValueError(f"--figure {str(path)!r}: folder {str(folder)!r} does not exist")
+    if path.is_dir():
+        raise ValueError(f"--figure {str(path)!r}: is a folder, expected a file path")
+    check_path_encodable("--figure", path)
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"--figure {str(path)!r}: folder {str(folder)!r} is not writable")
+    free = shutil.disk_usage(folder).free
+    if free < FIGURE_BYTES:
+        raise ValueError(f"--figure {str(path)!r}: {free} bytes free in {str(folder)!r}, a figure "
+                         f"needs up to {FIGURE_BYTES}")
 
 
 def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog]) -> None:
@@ -57,5 +72,8 @@ def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog]) -> 
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(f"{scenario.name}: {scenario.description}", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    try:  # whole or nothing at ``path``; matplotlib is told the format the name asks for
+        write_atomically(path, lambda temporary: fig.savefig(temporary, dpi=80,
+                                                             format=path.suffix[1:].lower()))
+    finally:
+        plt.close(fig)

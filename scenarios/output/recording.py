@@ -43,6 +43,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
+from scenarios.definition.files import write_atomically
 from scenarios.simulation.runlog import RunLog
 
 APPLICATION_ID = "moving-slide"
@@ -212,10 +213,14 @@ def write_recording(
     _check(log, link_points, reference_path)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.partial")
+    return write_atomically(path, lambda partial: _write_stream(partial, path, log, link_points,
+                                                               reference_path))
+
+
+def _write_stream(partial: Path, path: Path, log: RunLog, link_points: np.ndarray | None,
+                  reference_path: np.ndarray | None) -> None:
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4())
     rec.save(partial)
-    written = False
     try:
         rec.send_blueprint(blueprint(with_extras=bool(log.extras), bounds=robot_bounds(link_points)),
                            make_active=True, make_default=True)
@@ -240,17 +245,12 @@ def write_recording(
             "WARN", log.Ts,
         )
         rec.flush()
-        written = True
     except RuntimeError as error:  # Rerun's file writer failed: disk full or an I/O error
         free = shutil.disk_usage(path.parent).free
         raise OSError(f"cannot write the recording {path}: {error} ({free} bytes free in "
                       f"{path.parent})") from None
     finally:
         rec.disconnect()
-        if not written:
-            partial.unlink(missing_ok=True)
-    partial.replace(path)
-    return path
 
 
 def read_recording_summary(path: Path) -> RecordingSummary:

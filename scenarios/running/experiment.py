@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import shutil
 import signal
 import threading
 from collections.abc import Callable, Iterator
@@ -20,6 +21,7 @@ import numpy as np
 
 from robot import MovingSlide
 from scenarios.simulation.build import build_controller, check_controller_name
+from scenarios.definition.files import NAME_MAX, check_path_encodable
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.simulation.loop import simulate
 from scenarios.simulation.runlog import RunLog
@@ -43,6 +45,10 @@ def check_output_path(path: Path | None) -> None:
         raise ValueError(f"--out {str(path)!r}: folder {str(folder)!r} does not exist")
     if path.exists() and path.is_dir():
         raise ValueError(f"--out {str(path)!r}: is a folder, expected a .rrd file path")
+    check_path_encodable("--out", path)
+    if len(path.name.encode("utf-8")) + len("..12345678.partial") > NAME_MAX:
+        raise ValueError(f"--out {str(path)!r}: file name of {len(path.name.encode())} bytes, "
+                         f"allowed <= {NAME_MAX - len('..12345678.partial')}")
     probe = folder / f".moving-slide-write-test-{np.random.default_rng().integers(1 << 62)}"
     try:
         probe.touch()
@@ -58,29 +64,36 @@ def _link_points(slide: MovingSlide, y: np.ndarray) -> np.ndarray | None:
         return None
 
 
-class InterruptedAfterRun(KeyboardInterrupt):
-    """Ctrl-C while a run that had not been interrupted was being recorded: the recording
-    was finished first; ``outcome`` is the run's."""
+DEFERRED_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
-    def __init__(self, outcome: RunOutcome) -> None:
+
+class InterruptedAfterRun(KeyboardInterrupt):
+    """A stop signal (Ctrl-C, SIGTERM, SIGHUP) while a run that had not been interrupted was
+    being recorded: the recording was finished first; ``outcome`` is the run's, ``signal``
+    the signal's number."""
+
+    def __init__(self, outcome: RunOutcome, number: int = signal.SIGINT) -> None:
         super().__init__()
         self.outcome = outcome
+        self.signal = number
 
 
 @contextmanager
-def _sigint_deferred() -> Iterator[list[int]]:
-    """Hold Ctrl-C back while the block runs (so a recording is never left half-written);
-    yields the list of signals that arrived meanwhile. No-op off the main thread, where
-    Python delivers no signals anyway."""
+def _signals_deferred() -> Iterator[list[int]]:
+    """Hold the stop signals back while the block runs (so a recording is never left
+    half-written); yields the list of signals that arrived meanwhile. No-op off the main
+    thread, where Python delivers no signals anyway."""
     pending: list[int] = []
     if threading.current_thread() is not threading.main_thread():
         yield pending
         return
-    previous = signal.signal(signal.SIGINT, lambda number, frame: pending.append(number))
+    previous = {number: signal.signal(number, lambda n, frame: pending.append(n))
+                for number in DEFERRED_SIGNALS}
     try:
         yield pending
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for number, handler in previous.items():
+            signal.signal(number, handler)
 
 
 def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None, *,
@@ -107,21 +120,48 @@ def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None, *,
                    reference)
     recording, pending = None, []
     if out is not None and (record_if is None or record_if(log)):
-        with _sigint_deferred() as pending:
+        with _signals_deferred() as pending:
             write_recording(out, log, _link_points(slide, log.y), reference.path)
         recording = str(out)
     outcome = RunOutcome(controller=controller, metrics=run_metrics(log), recording=recording, log=log)
     if pending and log.status != "interrupted":
-        raise InterruptedAfterRun(outcome)
+        raise InterruptedAfterRun(outcome, pending[0])
     return outcome
 
 
-def recording_path(folder: Path | None, scenario: Scenario, controller: str, seed: int) -> Path | None:
-    return None if folder is None else folder / f"{scenario.name}-{controller}-seed{seed}.rrd"
+def recording_path(folder: Path | None, scenario: Scenario, controller: str, seed: int,
+                   tag: str = "") -> Path | None:
+    """``FOLDER/NAME[-TAG]-CONTROLLER-seedN.rrd`` (``tag``: 'baseline' for a baseline run whose
+    name is the scenario's own, so the two never overwrite each other)."""
+    if folder is None:
+        return None
+    return folder / f"{scenario.name}{'-' + tag if tag else ''}-{controller}-seed{seed}.rrd"
+
+
+RECORDING_BYTES_PER_STEP = 2500  # measured ~2 KB a step (scenarios.definition.settings.MAX_STEPS)
+
+
+def check_recordings(paths: list[Path], steps: int) -> None:
+    """ValueError before any work unless every recording of an invocation can be written:
+    unique names, no folder in the way, a writable folder, and room on the disk for all."""
+    seen: set[Path] = set()
+    for path in paths:
+        if path in seen:
+            raise ValueError(f"--out {str(path)!r}: two runs of this command would write the "
+                             f"same recording")
+        seen.add(path)
+        check_output_path(path)
+    for folder in {path.parent for path in paths}:
+        need = steps * RECORDING_BYTES_PER_STEP * sum(p.parent == folder for p in paths)
+        free = shutil.disk_usage(folder if str(folder) else ".").free
+        if free < need:
+            raise ValueError(f"--out {str(folder)!r}: {free} bytes free, the recordings need about "
+                             f"{need} ({RECORDING_BYTES_PER_STEP} bytes a step)")
 
 
 def compare(scenario: Scenario, seed: int, folder: Path | None,
-            controllers: tuple[str, ...] = CONTROLLERS, progress=None) -> dict[str, RunOutcome]:
+            controllers: tuple[str, ...] = CONTROLLERS, progress=None, tag: str = ""
+            ) -> dict[str, RunOutcome]:
     """All controllers on the same scenario and seed (hence the same noise), one after another.
 
     Stops after the first interrupted run; ``progress(name, outcome)`` is called after each
@@ -130,7 +170,7 @@ def compare(scenario: Scenario, seed: int, folder: Path | None,
     outcomes: dict[str, RunOutcome] = {}
     for name in controllers:
         try:
-            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed))
+            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed, tag))
         except InterruptedAfterRun as stop:
             if progress is not None:
                 progress(name, stop.outcome)

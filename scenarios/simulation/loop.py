@@ -5,7 +5,10 @@ controller, hold its torques over the physics substeps.
 from the seed, the plant is built fresh, and nothing global is touched. It never raises for
 a run that goes wrong: a divergence (non-finite state or torque, tracking error beyond the
 scenario's limits, a pose near a singularity) or a Ctrl-C ends the run early and the
-returned ``RunLog`` holds every step completed so far, with ``status`` saying why.
+returned ``RunLog`` holds every step completed so far, with ``status`` saying why. Floating
+point overflow, an invalid operation or a division by zero in a step raises inside the loop
+(``numpy.errstate``) and ends the run as diverged, naming it: a run that goes non-finite says
+so in its status, and numpy's RuntimeWarnings never reach the user.
 """
 
 from __future__ import annotations
@@ -92,27 +95,30 @@ def simulate(
     k = 0
     start = time.perf_counter()
     try:
-        for k in range(steps):
-            y, yd = plant.state()
-            x = np.concatenate((y, yd))
-            x_meas = x + noise.measurement[k]
-            r = windows[k:k + horizon + 1]
-            u = controller.step(x_meas, r)
-            y_log[k], yd_log[k], measured[k], u_log[k] = y, yd, x_meas, u
-            for key, value in controller.diagnostics().items():
-                extras.setdefault(key, []).append(value)
-            why = _divergence(scenario, x, u, r[0])
-            if not why and k % SINGULARITY_CHECK_PERIOD == 0:
-                why = _near_singular(slide, y)
-            if why:
-                status = f"diverged at t = {t[k]:.2f} s: {why}"
-                break
-            plant.step(u, platform_wrench=noise.process[k])
-            violation[k] = plant.loop_violation()
-        else:
-            k = steps
+        with np.errstate(over="raise", invalid="raise", divide="raise"):
+            for k in range(steps):
+                y, yd = plant.state()
+                x = np.concatenate((y, yd))
+                x_meas = x + noise.measurement[k]
+                r = windows[k:k + horizon + 1]
+                u = controller.step(x_meas, r)
+                y_log[k], yd_log[k], measured[k], u_log[k] = y, yd, x_meas, u
+                for key, value in controller.diagnostics().items():
+                    extras.setdefault(key, []).append(value)
+                why = _divergence(scenario, x, u, r[0])
+                if not why and k % SINGULARITY_CHECK_PERIOD == 0:
+                    why = _near_singular(slide, y)
+                if why:
+                    status = f"diverged at t = {t[k]:.2f} s: {why}"
+                    break
+                plant.step(u, platform_wrench=noise.process[k])
+                violation[k] = plant.loop_violation()
+            else:
+                k = steps
     except KeyboardInterrupt:
         status = "interrupted"
+    except FloatingPointError as error:  # the controller or the model left double precision
+        status = f"diverged at t = {t[k]:.2f} s: non-finite value in the controller or model ({error})"
     except ValueError as error:  # the model refuses the pose (out of reach, near singular)
         finite = all(np.isfinite(part).all() for part in plant.state())
         status = f"diverged at t = {t[k]:.2f} s: {error if finite else 'non-finite state'}"

@@ -154,7 +154,7 @@ CASES: tuple[BadInput, ...] = (
              argv=("run", "paper-identical", "--controller", "h2", "--out", "{tmp}/folder")),
     BadInput("compare-out-is-file", ("--out", "file.txt'", "is a file, not a folder"),
              argv=("compare", "paper-identical", "--out", "{tmp}/file.txt")),
-    BadInput("compare-out-in-proc", ("--out '/proc/probe.rrd'", "folder is not writable"),
+    BadInput("compare-out-in-proc", ("--out '/proc/paper-identical-mpc-seed1.rrd'", "folder is not writable"),
              argv=("compare", "paper-identical", "--out", "/proc")),
     BadInput("figure-under-a-file", ("--figure", "file.txt/f.png'", "file.txt' is a file, not a folder"),
              argv=("compare", "paper-identical", "--out", "{tmp}", "--figure", "{tmp}/file.txt/f.png"),

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 from pathlib import Path
 
@@ -10,7 +12,29 @@ from scenarios.definition.settings import Scenario, load_scenario
 
 DEFAULT_FOLDER = Path("recordings")
 EXIT_DIVERGED = 3
-EXIT_INTERRUPTED = 130
+EXIT_INTERRUPTED = 130  # 128 + SIGINT; SIGTERM and SIGHUP give 128 + their number
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+_received: list[int] = []
+
+
+def _stop(number: int, frame: object) -> None:
+    _received.append(number)
+    raise KeyboardInterrupt
+
+
+def install_stop_handlers() -> None:
+    """SIGTERM and SIGHUP stop the program as Ctrl-C does (the run in progress ends as
+    'interrupted', what was done is written); the exit code is 128 + the signal."""
+    _received.clear()
+    for number in STOP_SIGNALS:
+        signal.signal(number, _stop)
+
+
+def interrupted_exit(number: int | None = None) -> int:
+    """128 + the signal that stopped the program (``number``, else the last one received)."""
+    if number is None:
+        number = _received[-1] if _received else signal.SIGINT
+    return 128 + int(number)
 
 
 def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
@@ -32,10 +56,32 @@ def scenario_and_seed(args: argparse.Namespace) -> tuple[Scenario, int]:
 def status_exit(statuses: list[str]) -> int:
     """0 if every run completed, EXIT_INTERRUPTED after Ctrl-C, EXIT_DIVERGED otherwise."""
     if any(s == "interrupted" for s in statuses):
-        return EXIT_INTERRUPTED
+        return interrupted_exit()
     return 0 if all(s == "completed" for s in statuses) else EXIT_DIVERGED
 
 
 def say(text: str) -> None:
-    """Progress and status lines go to stderr, so stdout stays clean JSON or table."""
-    print(text, file=sys.stderr, flush=True)
+    """Progress and status lines go to stderr, so stdout stays clean JSON or table; a closed or
+    broken stderr loses the line, never the run (and never falls back to stdout)."""
+    _write(sys.stderr, text, 2)
+
+
+def emit(text: str) -> None:
+    """The result (table or JSON) on stdout, printed after every file is written; a closed or
+    broken stdout (``| head -c 10``) loses the text, never a recording or a figure."""
+    _write(sys.stdout, text, 1)
+
+
+def _write(stream, text: str, fd: int) -> None:
+    if stream is None:
+        return
+    try:
+        stream.write(text + "\n")
+        stream.flush()
+    except (OSError, ValueError):  # broken pipe or closed descriptor: point it at /dev/null
+        try:  # so the interpreter's final flush does not fail again
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, fd)
+            os.close(devnull)
+        except OSError:
+            pass

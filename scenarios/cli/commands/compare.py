@@ -8,11 +8,11 @@ import json
 from pathlib import Path
 
 from scenarios.evaluation.claims import evaluate
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
+from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, emit, say,
                                        scenario_and_seed, status_exit)
 from scenarios.definition.settings import CONTROLLERS, load_scenario
 from scenarios.evaluation.outcome import RunOutcome
-from scenarios.running.experiment import check_output_path, compare
+from scenarios.running.experiment import check_recordings, compare, recording_path
 from scenarios.output.report import claims_text, comparison_json, table
 
 
@@ -30,11 +30,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=handle)
 
 
-def _progress(total: int):
-    """A progress line on stderr after each run: [##...] 2/5 mpc-tuned: completed (0.34 s)."""
+def _progress(total: int, finished: dict[str, RunOutcome]):
+    """A progress line on stderr after each run: [##...] 2/5 mpc-tuned: completed (0.34 s);
+    each outcome is kept in ``finished`` too."""
     done: list[str] = []
 
     def report(name: str, outcome: RunOutcome) -> None:
+        finished[name] = outcome
         done.append(name)
         bar = "#" * len(done) + "." * (total - len(done))
         say(f"[{bar}] {len(done)}/{total} {name}: {outcome.log.status} "
@@ -51,36 +53,50 @@ def handle(args: argparse.Namespace) -> int:
     if not folder.is_dir():
         what = "is a file, not a folder" if folder.exists() else "folder does not exist"
         raise ValueError(f"--out {str(folder)!r}: {what}")
-    check_output_path(folder / "probe.rrd")
-    if args.figure is not None:
-        from scenarios.output.figure import check_figure_path
-        check_figure_path(args.figure)
     try:
         baseline = load_scenario(scenario.baseline) if scenario.baseline else None
     except ValueError as error:
         raise ValueError(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
+    # every output is checked before the first run: the recordings (unique names, none a
+    # folder, room on the disk) and the figure
+    tag = "baseline" if baseline is not None and baseline.name == scenario.name else ""
+    planned = [recording_path(folder, scenario, name, seed) for name in CONTROLLERS]
+    if baseline is not None:
+        planned += [recording_path(folder, baseline, name, seed, tag) for name in CONTROLLERS]
+    steps = max(round(s.duration / s.timing.Ts) for s in (scenario, baseline) if s is not None)
+    check_recordings(planned, steps)
+    if args.figure is not None:
+        from scenarios.output.figure import check_figure_path
+        check_figure_path(args.figure)
 
-    outcomes = compare(scenario, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)))
-    statuses = [o.log.status for o in outcomes.values()]
-    base = None
-    if baseline is not None and "interrupted" not in statuses:
-        say(f"baseline {baseline.name} for the 'best settings' claim:")
-        base = compare(baseline, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)))
-        statuses += [o.log.status for o in base.values()]
+    outcomes: dict[str, RunOutcome] = {}
+    base_outcomes: dict[str, RunOutcome] = {}
+    try:
+        compare(scenario, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS), outcomes))
+        statuses = [o.log.status for o in outcomes.values()]
+        if baseline is not None and "interrupted" not in statuses:
+            say(f"baseline {baseline.name} for the 'best settings' claim:")
+            compare(baseline, seed, folder, CONTROLLERS,
+                    _progress(len(CONTROLLERS), base_outcomes), tag)
+    except BaseException:  # the runs that finished still print their metrics
+        if outcomes:
+            emit(json.dumps(comparison_json(scenario.name, seed, outcomes, [])) if args.json
+                 else table(outcomes))
+        raise
+    base = base_outcomes or None
+    statuses = [o.log.status for o in (*outcomes.values(), *base_outcomes.values())]
     claims = evaluate({n: o.metrics for n, o in outcomes.items()},
                       {n: o.log for n, o in outcomes.items()},
                       None if base is None else {n: o.metrics for n, o in base.items()},
                       baseline.name if baseline is not None else "")
-    if args.json:
-        print(json.dumps(comparison_json(scenario.name, seed, outcomes, claims)))
-    else:
-        print(f"{scenario.name} (seed {seed}): {scenario.description}")
-        print(table(outcomes))
-        print()
-        print(claims_text(claims))
-    if args.figure is not None and outcomes:
+    if args.figure is not None and outcomes:  # files first: a closed stdout costs none of them
         from scenarios.output.figure import draw_comparison
         draw_comparison(args.figure, scenario, {n: o.log for n, o in outcomes.items()})
         say(f"figure: {args.figure}")
+    if args.json:
+        emit(json.dumps(comparison_json(scenario.name, seed, outcomes, claims)))
+    else:
+        emit(f"{scenario.name} (seed {seed}): {scenario.description}\n{table(outcomes)}\n\n"
+             f"{claims_text(claims)}")
     say(f"recordings in {folder}/")
     return status_exit(statuses)

@@ -7,10 +7,10 @@ import json
 from pathlib import Path
 
 from scenarios.simulation.build import check_controller_name
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
+from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, emit, say,
                                        scenario_and_seed, status_exit)
 from scenarios.definition.settings import CONTROLLERS
-from scenarios.running.experiment import check_output_path, recording_path, run_one
+from scenarios.running.experiment import check_recordings, recording_path, run_one
 from scenarios.output.report import outcome_json, table
 
 
@@ -32,12 +32,12 @@ def handle(args: argparse.Namespace) -> int:
     if out is None:
         DEFAULT_FOLDER.mkdir(exist_ok=True)
         out = recording_path(DEFAULT_FOLDER, scenario, name, seed)
-    check_output_path(out)
+    check_recordings([out], round(scenario.duration / scenario.timing.Ts))
     outcome = run_one(scenario, name, seed, out)
     if args.json:
-        print(json.dumps({"scenario": scenario.name, "seed": seed, "controller": name,
-                          **outcome_json(outcome)}))
+        emit(json.dumps({"scenario": scenario.name, "seed": seed, "controller": name,
+                         **outcome_json(outcome)}))
     else:
-        print(table({name: outcome}))
+        emit(table({name: outcome}))
     say(f"{name}: {outcome.log.status}; recording {outcome.recording}")
     return status_exit([outcome.log.status])
