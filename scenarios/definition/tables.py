@@ -67,11 +67,14 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
     """Check ``value`` against the annotation ``hint``; return it in the field's type."""
     origin = typing.get_origin(hint)
     if origin in (typing.Union, types.UnionType):
+        out_of_range = None
         for option in typing.get_args(hint):
             try:
                 return coerce(value, option, where)
-            except ValueError:
-                continue
+            except ValueError as error:  # the type fits but the value is out of range: say that
+                out_of_range = out_of_range or (error if "out of the range" in str(error) else None)
+        if out_of_range is not None:
+            raise out_of_range
         raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
     if origin is tuple:
         args = typing.get_args(hint)

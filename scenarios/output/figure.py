@@ -38,8 +38,13 @@ def check_figure_path(path: Path) -> None:
     if path.is_dir():
         raise ValueError(f"--figure {str(path)!r}: is a folder, expected a file path")
     check_path_encodable("--figure", path)
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise ValueError(f"--figure {str(path)!r}: folder {str(folder)!r} is not writable")
+    probe = folder / f".moving-slide-write-test-{os.getpid()}"
+    try:
+        probe.touch()
+        probe.unlink()
+    except OSError as error:
+        raise ValueError(f"--figure {str(path)!r}: folder {str(folder)!r} is not writable "
+                         f"({error.strerror})") from None
     free = shutil.disk_usage(folder).free
     if free < FIGURE_BYTES:
         raise ValueError(f"--figure {str(path)!r}: {free} bytes free in {str(folder)!r}, a figure "

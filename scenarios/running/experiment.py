@@ -38,6 +38,10 @@ def check_output_path(path: Path | None) -> None:
     """ValueError before any work if a recording could not be written at ``path``."""
     if path is None:
         return
+    check_path_encodable("--out", path)
+    if len(path.name.encode("utf-8")) + len("..12345678.partial") > NAME_MAX:
+        raise ValueError(f"--out {str(path)!r}: file name of {len(path.name.encode())} bytes, "
+                         f"allowed <= {NAME_MAX - len('..12345678.partial')}")
     folder = path.parent if str(path.parent) else Path(".")
     if folder.exists() and not folder.is_dir():
         raise ValueError(f"--out {str(path)!r}: {str(folder)!r} is a file, not a folder")
@@ -45,10 +49,6 @@ def check_output_path(path: Path | None) -> None:
         raise ValueError(f"--out {str(path)!r}: folder {str(folder)!r} does not exist")
     if path.exists() and path.is_dir():
         raise ValueError(f"--out {str(path)!r}: is a folder, expected a .rrd file path")
-    check_path_encodable("--out", path)
-    if len(path.name.encode("utf-8")) + len("..12345678.partial") > NAME_MAX:
-        raise ValueError(f"--out {str(path)!r}: file name of {len(path.name.encode())} bytes, "
-                         f"allowed <= {NAME_MAX - len('..12345678.partial')}")
     probe = folder / f".moving-slide-write-test-{np.random.default_rng().integers(1 << 62)}"
     try:
         probe.touch()

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +30,7 @@ class BadInput:
     toml: str = ""
     argv: tuple[str, ...] = RUN_H2
     needs: str = ""  # an optional package the check needs (the figure's matplotlib)
+    folders: tuple[str, ...] = ()  # folders made in {tmp} first
 
     def arguments(self, tmp: Path) -> list[str]:
         toml = tmp / f"{self.id}.toml"
@@ -38,6 +40,14 @@ class BadInput:
         (tmp / f"{self.id}.toml").write_bytes(self.toml.encode("utf-8", "surrogateescape"))
         (tmp / "file.txt").write_text("a regular file, not a folder\n")
         (tmp / "folder").mkdir(exist_ok=True)
+        (tmp / "folder.png").mkdir(exist_ok=True)  # a figure path that is a folder
+        for name in self.folders:  # folders where the case's outputs would go
+            (tmp / name).mkdir(exist_ok=True)
+        (tmp / "caf\udce9.toml").write_text('name = "cafe"\n')  # a Latin-1 file name
+        if not (tmp / "pipe.toml").exists():
+            os.mkfifo(tmp / "pipe.toml")
+        if not (tmp / "loop.toml").is_symlink():
+            (tmp / "loop.toml").symlink_to(tmp / "loop.toml")
 
 
 CASES: tuple[BadInput, ...] = (
@@ -161,6 +171,71 @@ CASES: tuple[BadInput, ...] = (
              needs="matplotlib"),
     BadInput("mjcf-under-a-file", ("--mjcf: cannot write", "file.txt/m.xml", "Not a directory"),
              argv=("model", "--mjcf", "{tmp}/file.txt/m.xml")),
+    # issue 14, class 1: work without bounds (a stated budget; extreme finite values)
+    BadInput("horizon-3000-preview", ("the run would take about", "allowed <= 3600 s",
+                                      "budget of one run is 3600 s of compute and 4 GiB"),
+             toml="[controllers.mpc]\nhorizon = 3000\npreview = true\n"),
+    BadInput("horizon-100000", ("controllers.mpc.horizon = 100000", "allowed <= 5461", "GiB",
+                                "budget of one run"), toml="[controllers.mpc-tuned]\nhorizon = 100000\n"),
+    BadInput("physics-step-1e-7", ("the run would take about", "allowed <= 3600 s", "timing.physics_step"),
+             toml="[timing]\nphysics_step = 1e-7\n"),
+    BadInput("physics-step-5e-324", ("timing.physics_step", "5e-324 is out of the range of a setting",
+                                     "1e-12 <= |value| <= 1e+12"), toml="[timing]\nphysics_step = 5e-324\n"),
+    BadInput("physics-step-tiny", ("physics_step = 1e-12", "allowed <= 8e+07", "budget of one run"),
+             toml="[timing]\nphysics_step = 1e-12\n"),
+    BadInput("mass-1e300", ("robot.platform_mass", "1e+300 is out of the range"),
+             toml="[robot]\nplatform_mass = 1e300\n"),
+    BadInput("radius-1e-300", ("trajectory.radius", "1e-300 is out of the range"),
+             toml="[trajectory]\nradius = 1e-300\n"),
+    BadInput("seed-beyond-int64", ("seed", "out of the range of an integer setting", "int64"),
+             toml="seed = 100000000000000000000\n"),
+    # class 2: inputs that cannot give a finite result
+    BadInput("measurement-std-1e200", ("noise.measurement_std", "1e+200 is out of the range"),
+             toml="[noise]\nmeasurement_std = 1e200\n"),
+    BadInput("nominal-error-std-1e200", ("controllers.mpc_tuned.nominal_error_std", "out of the range"),
+             toml="[controllers.mpc-tuned]\nnominal_error_std = 1e200\n"),
+    BadInput("static-Qy-1e200", ("controllers.h2.Qy", "1e+200 is out of the range"),
+             toml="[controllers.h2]\nQy = 1e200\n"),
+    BadInput("mpc-Qu-1e-300", ("controllers.mpc.Qu", "1e-300 is out of the range"),
+             toml="[controllers.mpc]\nQu = 1e-300\n"),
+    BadInput("static-weight-ratio", ("controllers.anisotropic: Qy / Qu = 1e+06 / 1e-06 = 1e+12",
+                                     "must lie in [1e-08, 1e+08]"),
+             toml="[controllers.anisotropic]\nQy = 1e6\nQu = 1e-6\n"),
+    # class 4: names that cannot name a file
+    BadInput("name-newline", ("name: must hold printable characters only", "'a\\nb'"),
+             toml='name = "a\\nb"\n'),
+    BadInput("name-too-long", ("name: 240 bytes, allowed <= 190", "file name holds 255 bytes"),
+             toml=f'name = "{"x" * 240}"\n'),
+    BadInput("out-name-too-long", ("--out", "file name of 300 bytes", "allowed <= 237"),
+             argv=("run", "paper-identical", "--controller", "h2", "--out", "{tmp}/" + "x" * 296 + ".rrd")),
+    # class 5: outputs checked before the first run
+    BadInput("figure-is-folder", ("--figure", "folder.png'", "is a folder, expected a file path"),
+             argv=("compare", "paper-identical", "--out", "{tmp}", "--figure", "{tmp}/folder.png"),
+             needs="matplotlib"),
+    BadInput("figure-in-proc", ("--figure '/proc/f.png'", "folder '/proc' is not writable"),
+             argv=("compare", "paper-identical", "--out", "{tmp}", "--figure", "/proc/f.png"),
+             needs="matplotlib"),
+    BadInput("recording-is-folder", ("--out", "paper-identical-hinf-seed1.rrd'",
+                                     "is a folder, expected a .rrd file path"),
+             argv=("compare", "paper-identical", "--out", "{tmp}"),
+             folders=("paper-identical-hinf-seed1.rrd",)),
+    # class 6: aliases and look-alikes
+    BadInput("alias-twice", ("controllers: keys 'mpc-tuned' and 'mpc_tuned' name the same field",
+                             "keep one"),
+             toml="[controllers.mpc-tuned]\nQy = 0.1\n[controllers.mpc_tuned]\nQy = 0.2\n"),
+    BadInput("alias-twice-in-a-field", ("timing: keys 'physics-step' and 'physics_step' name the same field",),
+             toml="[timing]\nphysics-step = 0.001\nphysics_step = 0.002\n"),
+    BadInput("scenario-is-fifo", ("scenario file", "pipe.toml' is a FIFO (named pipe)"),
+             argv=("run", "{tmp}/pipe.toml", "--controller", "h2")),
+    BadInput("scenario-is-device", ("scenario file '/dev/null' is a character device",),
+             argv=("run", "/dev/null", "--controller", "h2")),
+    BadInput("scenario-symlink-loop", ("scenario file", "loop.toml' is a symlink loop"),
+             argv=("run", "{tmp}/loop.toml", "--controller", "h2")),
+    BadInput("scenario-name-not-utf8", ("scenario file", "caf\\udce9.toml'", "not a UTF-8 file name"),
+             argv=("run", "{tmp}/caf\udce9.toml", "--controller", "h2")),
+    BadInput("out-name-not-utf8", ("--out", "not a UTF-8 file name"),
+             argv=("run", "paper-identical", "--controller", "h2", "--out", "{tmp}/x\udcff.rrd")),
+    BadInput("toml-nested-deeply", ("values nested too deeply",), toml="x = " + "[" * 5000 + "]" * 5000 + "\n"),
     BadInput("synth-a-nan", ("a: mean anisotropy level", "finite and >= 0", "got nan"),
              argv=("synth", "--a", "nan")),
     BadInput("synth-a-inf", ("a: mean anisotropy level", "finite and >= 0", "got inf"),

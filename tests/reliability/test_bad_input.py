@@ -48,7 +48,7 @@ def test_cli_prints_one_line_naming_field_value_and_range(case: BadInput, tmp_pa
     assert "Traceback" not in err
     for fragment in case.expect:
         assert fragment in lines[0], (fragment, lines[0])
-    assert not list(tmp_path.glob("*.rrd")), "no recording may be written for bad input"
+    assert not [p for p in tmp_path.glob("*.rrd") if p.is_file()], "no recording may be written for bad input"
 
 
 def test_console_script_in_real_processes(tmp_path: Path) -> None:
