@@ -50,6 +50,13 @@ def transition_mask(log: RunLog) -> np.ndarray:
 
 
 def run_metrics(log: RunLog) -> RunMetrics:
+    """The metrics of a run; a diverged run's last torques may be huge, and their squares then
+    honestly inf (its status says why), without a RuntimeWarning."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _run_metrics(log)
+
+
+def _run_metrics(log: RunLog) -> RunMetrics:
     error = log.error
     position_error = np.hypot(error[:, 0], error[:, 1])
     rate = np.diff(log.u, axis=0, prepend=log.u[:1]) / log.Ts
