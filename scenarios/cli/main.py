@@ -38,6 +38,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(text: str) -> str:
+    """An error is one line, whatever a message quotes (a key holding a newline)."""
+    return text.replace("\r", "\\r").replace("\n", "\\n")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     from scenarios.cli.commands.common import install_stop_handlers, interrupted_exit, say
 
@@ -48,10 +53,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         return int(args.handler(args))
     except ValueError as error:
-        say(f"moving-slide: error: {error}")
+        say(_one_line(f"moving-slide: error: {error}"))
         return 2
     except OSError as error:  # the machine failed us (disk full): not bad input
-        say(f"moving-slide: error: {error}")
+        say(_one_line(f"moving-slide: error: {error}"))
         return 1
     except KeyboardInterrupt as stop:  # a signal outside a run's stepping loop (loading, synthesis)
         say("moving-slide: interrupted; every recording written so far is complete")

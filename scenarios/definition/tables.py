@@ -125,8 +125,9 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
     table = canonical_keys(table, where)
     for key in table:
         if key not in names:
+            shown = key if key.isprintable() and key.strip() else repr(key)
             raise ValueError(
-                f"{where}.{key}: unknown key{did_you_mean(key, names)}; allowed: {', '.join(names)}"
+                f"{where}.{shown}: unknown key{did_you_mean(key, names)}; allowed: {', '.join(names)}"
             )
     values = {key: coerce(value, hints[key], f"{where}.{key}") for key, value in table.items()}
     try:

@@ -22,7 +22,8 @@ def main() -> None:
             shown = " ".join(case.arguments(tmp)).replace(folder, "TMP")
             if case.toml:
                 text = case.toml.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
-                shown += "  with TOML: " + text.strip().replace("\n", "; ")
+                text = text.strip().replace("\n", "; ")
+                shown += "  with TOML: " + (text if len(text) <= 100 else text[:100] + "...")
             line = err.strip().replace(folder, "TMP")
         print(f"| {case.id} | `{shown}` | {code} | `{line}` |")
 
