@@ -263,8 +263,10 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[Any]:
 
 @contextmanager
 def _sigterm_as_interrupt() -> Iterator[None]:
-    """SIGTERM stops the campaign as Ctrl-C does (main thread only)."""
-    if threading.current_thread() is not threading.main_thread():
+    """SIGTERM stops the campaign as Ctrl-C does (main thread only), unless the caller already
+    handles SIGTERM (the CLI's one stop handler, which also sets the exit code)."""
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGTERM) not in (signal.SIG_DFL, None)):
         yield
         return
 

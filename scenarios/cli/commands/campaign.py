@@ -10,7 +10,7 @@ import sys
 import time
 from pathlib import Path
 
-from scenarios.cli.commands.common import EXIT_INTERRUPTED, say
+from scenarios.cli.commands.common import interrupted_exit, say
 
 EXIT_RUNS_FAILED = 5  # the campaign finished, but some runs failed (a worker died twice, a synthesis failed)
 
@@ -115,5 +115,5 @@ def handle(args: argparse.Namespace) -> int:
         f"{report.runs_failed} failed, {report.wall_s:.1f} s; results in {args.out}/runs.parquet")
     if report.interrupted:
         say("campaign: interrupted; every finished run is kept (resume it with --resume)")
-        return EXIT_INTERRUPTED
+        return interrupted_exit()
     return EXIT_RUNS_FAILED if report.runs_failed else 0

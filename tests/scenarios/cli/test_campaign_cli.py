@@ -1,5 +1,5 @@
 """``moving-slide campaign``: JSON summary, ``campaign summary DIR --figure``, bad input as one
-line, and SIGTERM mid-campaign (exit 130, what finished kept and merged)."""
+line, and SIGTERM mid-campaign (exit 128 + 15, what finished kept and merged)."""
 
 from __future__ import annotations
 
@@ -74,7 +74,7 @@ def test_sigterm_stops_cleanly_and_keeps_what_finished(short_scenario: Path, tmp
         time.sleep(0.2)
     process.send_signal(signal.SIGTERM)
     _, err = process.communicate(timeout=120)
-    assert process.returncode == 130, err
+    assert process.returncode == 128 + signal.SIGTERM, err
     assert "interrupted; every finished run is kept" in err
     rows = pq.read_table(out / "runs.parquet").num_rows
     assert 2 <= rows < 40 and json.loads((out / "summary.json").read_text())["runs"] == rows
