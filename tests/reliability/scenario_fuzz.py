@@ -151,7 +151,8 @@ def _cli(argv: list[str]) -> tuple[int, str, str]:
 
 def check_document(text: str, folder: Path, controller: str, simulate: bool) -> str:
     """Load ``text`` as a scenario file (and run it if it validates, is short and ``simulate``);
-    return 'refused', 'valid' or 'ran:<exit code>'. Raises AssertionError (or Hang) for a
+    return 'refused', 'valid' or 'ran:<exit code>' ('ran:2:<the line>' for a run refused
+    after it validated, e.g. by the controller's own checks). Raises AssertionError (or Hang) for a
     traceback, a warning, an exit code outside ALLOWED_EXITS or more than one error line."""
     path = folder / "fuzz.toml"
     path.write_bytes(text.encode("utf-8", "surrogatepass"))
@@ -170,9 +171,9 @@ def check_document(text: str, folder: Path, controller: str, simulate: bool) -> 
     assert "Traceback" not in err, err
     if code in (0, 3):
         assert json.loads(out)["controller"] == controller
-    else:
-        assert len(err.strip().splitlines()) == 1, err
-    return f"ran:{code}"
+        return f"ran:{code}"
+    assert len(err.strip().splitlines()) == 1, err
+    return f"ran:{code}:{err.strip()}"
 
 
 __all__ = ["CONTROLLERS", "check_document", "documents", "to_toml"]

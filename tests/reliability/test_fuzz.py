@@ -31,7 +31,9 @@ def _fuzz(examples: int, simulated: int) -> collections.Counter:
         counts["tried"] += 1
         counts[outcome.split(":")[0]] += 1
         if ":" in outcome:
-            counts[outcome] += 1
+            counts[":".join(outcome.split(":")[:2])] += 1
+        if outcome.count(":") > 1:
+            print(f"\nfuzz: validated, then refused by the run: {outcome.split(':', 2)[2]}")
 
     example()
     return counts
