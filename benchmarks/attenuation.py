@@ -21,14 +21,14 @@ _root = os.path.dirname(_here)
 if _root not in sys.path:
     sys.path.insert(0, _root)
 
-import numpy as np                                                           # noqa: E402
+import numpy as np  # noqa: E402
 
-from benchmarks.synthesis import median_ms                                   # noqa: E402
-from synthesis.anisotropy_estimate import estimate_mean_anisotropy           # noqa: E402
-from synthesis.attenuation import DESIGNS, compare_designs, design_gains     # noqa: E402
-from synthesis.plant import paper_plant                                      # noqa: E402
-from synthesis.sampling import sample                                        # noqa: E402
-from synthesis.shaping import anisotropic_filter                             # noqa: E402
+from benchmarks.synthesis import median_ms  # noqa: E402
+from synthesis.anisotropy_estimate import estimate_mean_anisotropy  # noqa: E402
+from synthesis.attenuation import DESIGNS, compare_designs, design_gains  # noqa: E402
+from synthesis.plant import paper_plant  # noqa: E402
+from synthesis.sampling import sample  # noqa: E402
+from synthesis.shaping import anisotropic_filter  # noqa: E402
 
 WEIGHTS = {"identical": (5e-2, 1e-4), "best": (0.7, 5e-5)}
 LEVEL = 0.25

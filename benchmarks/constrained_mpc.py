@@ -39,15 +39,15 @@ _root = os.path.dirname(_here)
 if _root not in sys.path:
     sys.path.insert(0, _root)
 
-import numpy as np                                     # noqa: E402
+import numpy as np  # noqa: E402
 
-from benchmarks.controllers import p99                 # noqa: E402
-from controllers import MPC, MPCSettings               # noqa: E402
-from robot import MovingSlide                          # noqa: E402
-from scenarios.simulation.build import build_controller           # noqa: E402
-from scenarios.definition.settings import load_scenario             # noqa: E402
-from scenarios.running.experiment import run_one               # noqa: E402
-from scenarios.simulation.loop import padded_reference            # noqa: E402
+from benchmarks.controllers import p99  # noqa: E402
+from controllers import MPC, MPCSettings  # noqa: E402
+from robot import MovingSlide  # noqa: E402
+from scenarios.definition.settings import load_scenario  # noqa: E402
+from scenarios.running.experiment import run_one  # noqa: E402
+from scenarios.simulation.build import build_controller  # noqa: E402
+from scenarios.simulation.loop import padded_reference  # noqa: E402
 
 TARGET_RATIO = 1.5
 
@@ -150,7 +150,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"constrained MPC step latency: {scenario.name}, {log.steps} steps, Np = {settings.horizon}, "
           f"preview {settings.preview}, >= {args.samples} timed steps a case, "
           f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}, load {os.getloadavg()[0]:.2f}")
-    print(f"unconstrained run: max |u| {peak.max():.3f} N m, 90th percentile of max_i |u_i| {np.quantile(peak, 0.9):.3f}")
+    print(f"unconstrained run: max |u| {peak.max():.3f} N m, "
+          f"90th percentile of max_i |u_i| {np.quantile(peak, 0.9):.3f}")
     print(f"torque_limit = {torque_limit:.4f} N m (quantile {np.mean(peak <= torque_limit):.3f} of max_i |u_i|): "
           f"a bound active in {100 * share:.1f} % of the replayed steps")
     print(f"torque_rate_limit = {rate_limit:.2f} N m/s: a bound active in {100 * rate_share:.1f} % of the steps")

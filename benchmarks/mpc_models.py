@@ -28,17 +28,17 @@ _root = os.path.dirname(_here)
 if _root not in sys.path:
     sys.path.insert(0, _root)
 
-import numpy as np                                     # noqa: E402
+import numpy as np  # noqa: E402
 
-from benchmarks.controllers import p99                 # noqa: E402
-from controllers import MPC, Controller, TunedMPC      # noqa: E402
-from robot import MovingSlide                          # noqa: E402
-from robot.jacobian import JacobianModel               # noqa: E402
-from scenarios.simulation.build import build_controller           # noqa: E402
-from scenarios.definition.settings import load_scenario             # noqa: E402
-from scenarios.evaluation.metrics import run_metrics              # noqa: E402
+from benchmarks.controllers import p99  # noqa: E402
+from controllers import MPC, Controller, TunedMPC  # noqa: E402
+from robot import MovingSlide  # noqa: E402
+from robot.jacobian import JacobianModel  # noqa: E402
+from scenarios.definition.reference import scenario_reference  # noqa: E402
+from scenarios.definition.settings import load_scenario  # noqa: E402
+from scenarios.evaluation.metrics import run_metrics  # noqa: E402
+from scenarios.simulation.build import build_controller  # noqa: E402
 from scenarios.simulation.loop import padded_reference, simulate  # noqa: E402
-from scenarios.definition.reference import scenario_reference     # noqa: E402
 
 MODELS = ("sdc", "jacobian")
 

@@ -8,23 +8,40 @@ import math
 import numpy as np
 
 from controllers.base import NU, NX, NY, check_step_inputs
+from moving_slide.errors import BadInput
 
 
 def _gain(field: str, value: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     K = np.array(value, dtype=float)
     if K.shape != shape or not np.isfinite(K).all():
-        raise ValueError(f"StaticFeedback.{field} has shape {K.shape}: must be a finite {shape} matrix")
+        raise BadInput(f"StaticFeedback.{field} has shape {K.shape}: must be a finite {shape} matrix")
     K.flags.writeable = False
     return K
 
 
 class StaticFeedback:
-    """Fixed-gain law of eq. 5; uses only the current reference r_k. With ``torque_limit``
-    [N m] each drive's torque is clipped to [-limit, limit] (inf: no clip).
+    """Fixed-gain law of eq. 5; uses only the current reference r_k.
+
+    Parameters
+    ----------
+    name : str
+    Kx : array (4, 6)
+        State gain.
+    Kr : array (4, 3)
+        Reference gain, e.g. ``plant.tracking_gain(Kx)`` = -Kx E (ERRATA 6).
+    torque_limit : float
+        [N m] each drive's torque is clipped to [-limit, limit] (inf: no clip).
 
     Examples
     --------
     >>> import numpy as np
+    >>> from synthesis.plant import paper_plant
+    >>> from synthesis.statefbk import design
+    >>> gain = design(paper_plant(), "h2")
+    >>> law = StaticFeedback("h2", gain.Kx, gain.Kr)
+    >>> x = np.r_[0.001, 0.0, 0.0, 0.0, 0.0, 0.0]
+    >>> bool(np.allclose(law.step(x, np.array([[0.001, 0.0, 0.0]])), 0.0))  # at the reference
+    True
     >>> law = StaticFeedback("p", -np.eye(4, 6), np.zeros((4, 3)), torque_limit=0.5)
     >>> law.step(np.array([2.0, -0.1, 0.0, 0.0, 0.0, 0.0]), np.zeros((1, 3))).tolist()
     [-0.5, 0.1, 0.0, 0.0]
@@ -37,7 +54,7 @@ class StaticFeedback:
         self.Kx = _gain("Kx", Kx, (NU, NX))
         self.Kr = _gain("Kr", Kr, (NU, NY))
         if not torque_limit > 0.0:
-            raise ValueError(f"StaticFeedback.torque_limit = {torque_limit!r}: must lie in (0, inf] N m")
+            raise BadInput(f"StaticFeedback.torque_limit = {torque_limit!r}: must lie in (0, inf] N m")
         self.torque_limit = float(torque_limit)
 
     def reset(self) -> None:

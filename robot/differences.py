@@ -14,7 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot.parameters import LinkInertia, SlideParameters, _require
+from moving_slide.checks import check_range
+from moving_slide.errors import BadInput
+from robot.parameters import LinkInertia, SlideParameters
 
 RANDOMISABLE = ("payload_mass", "payload_inertia", "mass_scale", "joint_damping", "joint_friction",
                 "passive_damping")
@@ -60,33 +62,33 @@ class PlantDifferences:
     randomise: Mapping[str, float] | tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
-        _require("payload_mass", self.payload_mass, -100.0, 100.0)
-        _require("payload_inertia", self.payload_inertia, -1.0, 1.0)
+        check_range("payload_mass", self.payload_mass, -100.0, 100.0)
+        check_range("payload_inertia", self.payload_inertia, -1.0, 1.0)
         offset = tuple(self.payload_offset)
         if len(offset) != 2:
-            raise ValueError(f"payload_offset = {self.payload_offset!r}: must be [x, y] (2 values) in m")
+            raise BadInput(f"payload_offset = {self.payload_offset!r}: must be [x, y] (2 values) in m")
         for name, value in zip(("payload_offset[0]", "payload_offset[1]"), offset):
-            _require(name, value, -0.5, 0.5)
+            check_range(name, value, -0.5, 0.5)
         object.__setattr__(self, "payload_offset", tuple(float(v) for v in offset))
-        _require("mass_scale", self.mass_scale, 0.0, 10.0, open_low=True)
+        check_range("mass_scale", self.mass_scale, 0.0, 10.0, open_low=True)
         for name in ("joint_damping", "joint_friction", "passive_damping"):
-            _require(name, getattr(self, name), 0.0, 100.0)
+            check_range(name, getattr(self, name), 0.0, 100.0)
         if isinstance(self.sensor_delay, bool) or not isinstance(self.sensor_delay, (int, np.integer)):
-            raise ValueError(f"sensor_delay = {self.sensor_delay!r}: must be a whole number of control "  # noqa: TRY004
+            raise BadInput(f"sensor_delay = {self.sensor_delay!r}: must be a whole number of control "  # noqa: TRY004
                              f"periods in [0, 100]")
-        _require("sensor_delay", self.sensor_delay, 0, 100)
+        check_range("sensor_delay", self.sensor_delay, 0, 100)
         if self.encoder_resolution is not None:
-            _require("encoder_resolution", self.encoder_resolution, 0.0, 0.1, open_low=True)
+            check_range("encoder_resolution", self.encoder_resolution, 0.0, 0.1, open_low=True)
         try:
             table = dict(self.randomise)
         except (TypeError, ValueError):
-            raise ValueError(f"randomise = {self.randomise!r}: must be a table of key = spread") from None
+            raise BadInput(f"randomise = {self.randomise!r}: must be a table of key = spread") from None
         for key, spread in table.items():
             if isinstance(spread, bool) or not isinstance(spread, (int, float)):
-                raise ValueError(f"randomise.{key} = {spread!r}: must be a number in [0.0, 1.0)")  # noqa: TRY004
+                raise BadInput(f"randomise.{key} = {spread!r}: must be a number in [0.0, 1.0)")  # noqa: TRY004
             if key not in RANDOMISABLE:
-                raise ValueError(f"randomise key {key!r}: must be one of {list(RANDOMISABLE)}")
-            _require(f"randomise.{key}", spread, 0.0, 1.0, open_high=True)
+                raise BadInput(f"randomise key {key!r}: must be one of {list(RANDOMISABLE)}")
+            check_range(f"randomise.{key}", spread, 0.0, 1.0, open_high=True)
         # stored as sorted (key, spread) pairs: hashable, picklable (runs go to worker processes)
         object.__setattr__(self, "randomise", tuple(sorted((k, float(v)) for k, v in table.items())))
 
@@ -125,7 +127,7 @@ class PlantDifferences:
             return base
         mass = base.mass + self.payload_mass
         if not mass > 0.0:
-            raise ValueError(f"payload_mass = {self.payload_mass!r}: the platform's mass would be "
+            raise BadInput(f"payload_mass = {self.payload_mass!r}: the platform's mass would be "
                              f"{base.mass:g} + {self.payload_mass:g} = {mass:g} kg, must be > 0")
         ox, oy = self.payload_offset
         cx, cy = self.payload_mass * ox / mass, self.payload_mass * oy / mass
@@ -133,7 +135,7 @@ class PlantDifferences:
         izz = (base.izz + self.payload_inertia + self.payload_mass * (ox * ox + oy * oy)
                - mass * (cx * cx + cy * cy))
         if not izz > 0.0:
-            raise ValueError(f"payload_inertia = {self.payload_inertia!r}: the platform's yaw inertia "
+            raise BadInput(f"payload_inertia = {self.payload_inertia!r}: the platform's yaw inertia "
                              f"about its centre of mass would be {izz:g} kg m^2, must be > 0")
         return LinkInertia(mass, cx, izz, cy)
 

@@ -42,6 +42,7 @@ import pinocchio as pin
 import scipy.linalg
 from scipy.linalg import lapack
 
+from moving_slide.errors import BadInput
 from robot.kinematics import CRANKS, NQ, as_array
 from robot.parameters import N_CHAINS
 from robot.slide import MovingSlide
@@ -75,7 +76,8 @@ class JacobianModel:
         for i in range(N_CHAINS):
             crank, elbow = 3 + 2 * i, 4 + 2 * i
             W[3 * i, crank] = W[3 * i + 1, [crank, elbow]] = W[3 * i + 2, 2] = 1.0
-            rho[3 * i:3 * i + 3] = ((params.crank_length, 0.0), (params.distal_length, 0.0), [-a for a in params.pin(i)])
+            rho[3 * i:3 * i + 3] = ((params.crank_length, 0.0), (params.distal_length, 0.0),
+                                    [-a for a in params.pin(i)])
         self._W, self._rho = W, rho
         terms = np.arange(3 * N_CHAINS)
         self._place = (np.stack((2 * (terms // 3), 2 * (terms // 3) + 1)).T.ravel(), np.repeat(terms, 2))
@@ -120,7 +122,7 @@ class JacobianModel:
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """A (6, 6), B (6, 4) and the model's x_{k+1} (6,) over Ts at (y, y', u) held (ZOH, step 4)."""
         if not (isinstance(Ts, (int, float)) and math.isfinite(Ts) and Ts > 0.0):
-            raise ValueError(f"Ts = {Ts!r}: must lie in (0, inf) s")
+            raise BadInput(f"Ts = {Ts!r}: must lie in (0, inf) s")
         Jc, Bc, c0 = self.continuous(y, yd, u)
         w = self._augmented
         w[:6, :6], w[:6, 6:10], w[:6, 10] = Jc, Bc, c0

@@ -15,6 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from moving_slide.errors import BadInput
 from robot.averaged import averaged_model
 from robot.differences import NO_DIFFERENCES, PlantDifferences
 from robot.parameters import SlideParameters
@@ -27,7 +28,7 @@ Path = Callable[[float], PlantDifferences]
 def along(key: str, base: PlantDifferences = NO_DIFFERENCES) -> Path:
     """The differences ``base`` with the number ``key`` (e.g. "payload_mass", "mass_scale") set."""
     if key not in PlantDifferences.__dataclass_fields__ or key in ("payload_offset", "randomise"):
-        raise ValueError(f"key = {key!r}: must be a numeric field of PlantDifferences")
+        raise BadInput(f"key = {key!r}: must be a numeric field of PlantDifferences")
     return lambda value: dataclasses.replace(base, **{key: value})
 
 
@@ -54,7 +55,7 @@ def closed_loop_radius(slide: MovingSlide, Kx: np.ndarray, y: np.ndarray, yd: np
     A, B = averaged_model(slide, y, yd, Ts)
     Kx = np.asarray(Kx, dtype=float)
     if Kx.shape != (B.shape[1], A.shape[0]):
-        raise ValueError(f"Kx has shape {Kx.shape}, expected {(B.shape[1], A.shape[0])}")
+        raise BadInput(f"Kx has shape {Kx.shape}, expected {(B.shape[1], A.shape[0])}")
     return float(np.abs(np.linalg.eigvals(A + B @ Kx)).max())
 
 
@@ -65,14 +66,14 @@ def stability_boundary(params: SlideParameters, Kx: np.ndarray, y: np.ndarray, y
     path(value))`` crosses 1, by bisection between a ``stable`` and an ``unstable`` value, to
     within ``tolerance`` (the value's unit). ValueError if the two do not bracket a crossing."""
     if not tolerance > 0.0:
-        raise ValueError(f"tolerance = {tolerance!r}: must lie in (0, inf)")
+        raise BadInput(f"tolerance = {tolerance!r}: must lie in (0, inf)")
 
     def radius(value: float) -> float:
         return closed_loop_radius(MovingSlide(params, path(value)), Kx, y, yd, Ts)
 
     low, high = radius(stable), radius(unstable)
     if not (low < 1.0 <= high):
-        raise ValueError(f"values {stable!r} and {unstable!r} do not bracket the boundary: "
+        raise BadInput(f"values {stable!r} and {unstable!r} do not bracket the boundary: "
                          f"closed-loop spectral radius {low:.6f} and {high:.6f}, need < 1 and >= 1")
     while abs(unstable - stable) > tolerance:
         middle = 0.5 * (stable + unstable)
@@ -102,7 +103,7 @@ def largest_stable(params: SlideParameters, Kx: np.ndarray, y: np.ndarray, yd: n
     True
     """
     if not (isinstance(steps, int) and steps >= 1):
-        raise ValueError(f"steps = {steps!r}: must be a whole number >= 1")
+        raise BadInput(f"steps = {steps!r}: must be a whole number >= 1")
     values = np.linspace(nominal, limit, steps + 1)
     for previous, value in itertools.pairwise(values):
         if closed_loop_radius(MovingSlide(params, path(float(value))), Kx, y, yd, Ts) >= 1.0:

@@ -38,6 +38,8 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy.special import digamma
 
+from moving_slide.errors import BadInput
+
 __all__ = ["AnisotropyEstimate", "estimate_mean_anisotropy", "default_segment"]
 
 
@@ -117,22 +119,22 @@ def estimate_mean_anisotropy(samples: np.ndarray, segment: int | None = None
     if x.ndim == 1:
         x = x[:, None]
     if x.ndim != 2 or x.shape[0] == 0 or x.shape[1] == 0:
-        raise ValueError(f"samples: must be a non-empty (N,) or (N, m) array, got shape "
+        raise BadInput(f"samples: must be a non-empty (N,) or (N, m) array, got shape "
                          f"{np.shape(samples)}")
     if not np.all(np.isfinite(x)):
-        raise ValueError("samples: entries must be finite (no NaN or inf)")
+        raise BadInput("samples: entries must be finite (no NaN or inf)")
     N, m = x.shape
     L = default_segment(N) if segment is None else segment
     if isinstance(L, bool) or not isinstance(L, (int, np.integer)) or L % 2:
-        raise ValueError(f"segment: must be an even integer, got {segment!r}")
+        raise BadInput(f"segment: must be an even integer, got {segment!r}")
     if not 4 <= L <= N // 4:
-        raise ValueError(f"segment: {L} must lie in [4, {N // 4}] (4 <= L <= N / 4 for "
+        raise BadInput(f"segment: {L} must lie in [4, {N // 4}] (4 <= L <= N / 4 for "
                          f"N = {N})")
     L = int(L)
     step = L // 2
     K = (N - L) // step + 1
     if K < 2 * m:
-        raise ValueError(f"segment: {L} gives {K} segments, fewer than 2 m = {2 * m} for "
+        raise BadInput(f"segment: {L} gives {K} segments, fewer than 2 m = {2 * m} for "
                          f"{m} channels; use a shorter segment or more samples")
     x = x - x.mean(axis=0)
     window = _hann(L)
@@ -143,7 +145,7 @@ def estimate_mean_anisotropy(samples: np.ndarray, segment: int | None = None
     weights[0] = weights[-1] = 1.0                              # sum = L: the full circle
     sign, logdet = np.linalg.slogdet(S)
     if np.any(sign.real <= 0.0):
-        raise ValueError("samples: the estimated spectral density is singular at some "
+        raise BadInput("samples: the estimated spectral density is singular at some "
                          "frequency (channels linearly dependent, or a channel constant)")
     power = float(np.dot(weights, np.trace(S, axis1=1, axis2=2).real)) / L
     raw = -0.5 * (float(np.dot(weights, logdet)) / L + m * math.log(m / power))

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from moving_slide.errors import BadInput
 from synthesis.sysnorm import StateSpace, h2_norm, mean_anisotropy, worst_case_filter
 
 __all__ = ["U_MAX", "ShapingFilter", "white_filter", "random_shape", "anisotropic_filter",
@@ -77,9 +78,9 @@ class ShapingFilter:
 
     def __post_init__(self) -> None:
         if self.kind not in _KINDS:
-            raise ValueError(f"kind: must be one of {', '.join(_KINDS)}, got {self.kind!r}")
+            raise BadInput(f"kind: must be one of {', '.join(_KINDS)}, got {self.kind!r}")
         if self.filter.m < self.filter.p:
-            raise ValueError(f"filter: needs at least as many inputs as outputs "
+            raise BadInput(f"filter: needs at least as many inputs as outputs "
                              f"({self.filter.m} < {self.filter.p})")
         self.filter.require_stable()
 
@@ -92,13 +93,13 @@ class ShapingFilter:
 def _check_level(level: float) -> float:
     level = float(level)
     if not (math.isfinite(level) and level >= 0.0):
-        raise ValueError(f"level: mean anisotropy must be finite and >= 0, got {level}")
+        raise BadInput(f"level: mean anisotropy must be finite and >= 0, got {level}")
     return level
 
 
 def _check_channels(m: int) -> int:
     if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 1:
-        raise ValueError(f"m: number of channels must be an integer >= 1, got {m!r}")
+        raise BadInput(f"m: number of channels must be an integer >= 1, got {m!r}")
     return int(m)
 
 
@@ -138,13 +139,13 @@ def random_shape(m: int, rng: np.random.Generator, order: int = 2,
     """
     m = _check_channels(m)
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
-        raise ValueError(f"order: must be an integer >= 1, got {order!r}")
+        raise BadInput(f"order: must be an integer >= 1, got {order!r}")
     n = m * order
     coefficients = rng.standard_normal((m, n))          # [Phi_1 ... Phi_order]
     companion = np.vstack([coefficients, np.eye(n - m, n)])
     rho = float(np.abs(np.linalg.eigvals(companion)).max())
     if not rho > 0.0:  # nilpotent: probability zero for Gaussian coefficients
-        raise ValueError("rng: drew a nilpotent companion matrix, use another seed")
+        raise BadInput("rng: drew a nilpotent companion matrix, use another seed")
     powers = np.repeat(rho ** -np.arange(1.0, order + 1.0), m)
     coefficients = coefficients * powers                # Phi_i / rho^i
     companion = np.vstack([coefficients, np.eye(n - m, n)])
@@ -173,28 +174,28 @@ class _Family:
 def _family(shape: StateSpace) -> _Family:
     """Validate a shape and normalise it to feedthrough I (module docstring)."""
     if shape.m != shape.p:
-        raise ValueError(f"shape: must be square (as many inputs as outputs), got "
+        raise BadInput(f"shape: must be square (as many inputs as outputs), got "
                          f"{shape.p} outputs and {shape.m} inputs")
     if shape.n == 0:
-        raise ValueError("shape: is static (no states), its family is white only; "
+        raise BadInput("shape: is static (no states), its family is white only; "
                          "the reachable range is [0, 0]")
     cond = np.linalg.cond(shape.D)
     if not cond < 1e12:
-        raise ValueError(f"shape: feedthrough D must be invertible (condition number "
+        raise BadInput(f"shape: feedthrough D must be invertible (condition number "
                          f"{cond:.3g} must be < 1e12)")
     D_inv = np.linalg.inv(shape.D)
     B = shape.B @ D_inv
     poles = float(np.abs(np.linalg.eigvals(shape.A)).max())
     zeros = float(np.abs(np.linalg.eigvals(shape.A - B @ shape.C)).max())
     if zeros >= 1.0:
-        raise ValueError(f"shape: must be minimum phase (largest zero radius {zeros:.6g} "
+        raise BadInput(f"shape: must be minimum phase (largest zero radius {zeros:.6g} "
                          f"must be < 1); use the minimum-phase spectral factor")
     if poles > 1.0 + 1e-9:  # a radius of 1 up to rounding (random_shape) is fine
-        raise ValueError(f"shape: poles must lie in the closed unit disc (largest radius "
+        raise BadInput(f"shape: poles must lie in the closed unit disc (largest radius "
                          f"{poles:.12g} must be <= 1)")
     radius = max(poles, zeros)
     if not radius > 0.0:
-        raise ValueError("shape: all poles and zeros lie at the origin (a FIR shape with "
+        raise BadInput("shape: all poles and zeros lie at the origin (a FIR shape with "
                          "nilpotent zeros); the scaling family is unbounded, pass another")
     return _Family(StateSpace(shape.A, B, shape.C, np.eye(shape.m), shape.dt), radius)
 
@@ -253,17 +254,17 @@ def anisotropic_filter(level: float, m: int | None = None, *,
     level = _check_level(level)
     if shape is None:
         if m is None or rng is None:
-            raise ValueError("m, rng: a random shape needs both the number of channels and a "
+            raise BadInput("m, rng: a random shape needs both the number of channels and a "
                              "numpy Generator (or pass shape)")
         shape = random_shape(m, rng, order, dt)
     elif m is not None and m != shape.p:
-        raise ValueError(f"m: {m} disagrees with the shape's {shape.p} channels")
+        raise BadInput(f"m: {m} disagrees with the shape's {shape.p} channels")
     if level == 0.0:
         return white_filter(shape.p, shape.dt)
     family = _family(shape)
     top = family.anisotropy(U_MAX)
     if not level <= top:
-        raise ValueError(f"level: {level} is outside the range [0, {top:.6g}] this shape's "
+        raise BadInput(f"level: {level} is outside the range [0, {top:.6g}] this shape's "
                          f"family reaches (pole radius <= {U_MAX}); use a smaller level or "
                          f"another shape")
     # A(u) increasing from 0 (module docstring): one root; solved in s = -ln(1 - u), which

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from moving_slide.errors import BadInput
 from synthesis.plant import GeneralisedPlant
 from synthesis.statefbk import SynthesisResult, anisotropic_design, h2_design, hinf_design
 
@@ -55,6 +56,6 @@ def sweep(plant: GeneralisedPlant, levels: Sequence[float] = DEFAULT_LEVELS) -> 
     """Anisotropic designs at each level (sorted), with the H2 and H-infinity designs."""
     ordered = sorted(float(a) for a in levels)
     if not ordered:
-        raise ValueError("levels: need at least one mean anisotropy level")
+        raise BadInput("levels: need at least one mean anisotropy level")
     return Sweep(designs=tuple(anisotropic_design(plant, a) for a in ordered),
                  h2=h2_design(plant, ordered[0]), hinf=hinf_design(plant, ordered[-1]))

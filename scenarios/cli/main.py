@@ -1,11 +1,14 @@
 """The ``moving-slide`` command line: one subcommand module per job.
 
 Each module in :mod:`scenarios.cli.commands` exposes ``register(subparsers)``, which adds its
-subparser and sets ``handler`` to a function ``(args) -> int``. Bad input raises
-``ValueError`` with a message naming the field and the allowed range; it is printed here as
-one line, without a traceback; a Ctrl-C, SIGTERM or SIGHUP is one line and exit code
-128 + the signal (one handler, ``commands.common.install_stop_handlers``). Nothing but the
-result goes to stdout; a closed stderr or stdout costs no output file.
+subparser and sets ``handler`` to a function ``(args) -> int``. The errors of
+:mod:`moving_slide.errors` are printed here as one line, without a traceback, and exit with
+their code: 2 bad input, 3 a state no model can take (a run that diverges returns 3 too),
+4 a synthesis without a verified gain; an ``OSError`` or a package of this project
+shadowed by another distribution's (``moving_slide.installation``) exits 1; a Ctrl-C, SIGTERM or SIGHUP is one line and exit code 128 + the
+signal (one handler, ``commands.common.install_stop_handlers``). Any
+other exception is a bug and stays a traceback.
+Nothing but the result goes to stdout; a closed stderr or stdout costs no output file.
 """
 
 from __future__ import annotations
@@ -17,12 +20,15 @@ import threading
 from collections.abc import Sequence
 from typing import NoReturn
 
+from moving_slide.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MovingSlideError
+from moving_slide.installation import check_packages
+
 
 class _Parser(argparse.ArgumentParser):
     """argparse, but a usage error is one line naming the argument (and exit code 2)."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -50,11 +56,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if in_main_thread:
         install_stop_handlers()
     try:
+        check_packages()   # before anything imports robot, controllers or synthesis
         args = build_parser().parse_args(argv)
         return int(args.handler(args))
-    except ValueError as error:
+    except MovingSlideError as error:
         say(_one_line(f"moving-slide: error: {error}"))
-        return 2
+        return error.exit_code
     except OSError as error:  # the machine failed us (disk full): not bad input
         say(_one_line(f"moving-slide: error: {error}"))
         return 1

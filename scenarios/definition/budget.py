@@ -12,6 +12,8 @@ Costs measured on the reference machine (one core, ``OPENBLAS_NUM_THREADS=1``):
 
 from __future__ import annotations
 
+from moving_slide.errors import BadInput
+
 import math
 
 MEMORY_BUDGET_BYTES = 4 * 2 ** 30  # one run: at most 4 GiB
@@ -36,7 +38,7 @@ def check_substeps(Ts: float, physics_step: float, ratio: float) -> None:
     (checked before the ratio is rounded, so 5e-324 is a message, not an OverflowError)."""
     most = TIME_BUDGET_S / PHYSICS_STEP_S
     if not ratio <= most:
-        raise ValueError(f"physics_step = {physics_step!r}: Ts / physics_step = {ratio:.3g} physics "
+        raise BadInput(f"physics_step = {physics_step!r}: Ts / physics_step = {ratio:.3g} physics "
                          f"steps per control period, allowed <= {most:.3g}, physics_step >= "
                          f"{Ts / most:.3g} s here ({_budget()})")
 
@@ -50,12 +52,12 @@ def check_run_budget(steps: float, substeps: int, horizon: int) -> None:
     """ValueError if a run of ``steps`` control steps, ``substeps`` physics steps each, with an
     MPC of ``horizon``, would exceed the memory or the time budget."""
     if horizon > max_horizon():
-        raise ValueError(f"controllers.mpc.horizon = {horizon}: allowed <= {max_horizon()} "
+        raise BadInput(f"controllers.mpc.horizon = {horizon}: allowed <= {max_horizon()} "
                          f"(its matrices would take {MPC_MATRICES * 8 * (3 * horizon) ** 2 / 2 ** 30:.3g} "
                          f"GiB; {_budget()})")
     estimate = estimated_run_s(steps, substeps, horizon)
     if estimate > TIME_BUDGET_S:
-        raise ValueError(f"the run would take about {estimate:.3g} s ({steps:.3g} control steps x "
+        raise BadInput(f"the run would take about {estimate:.3g} s ({steps:.3g} control steps x "
                          f"({substeps} physics steps + an MPC of horizon {horizon})), allowed <= "
                          f"{TIME_BUDGET_S:g} s: lower controllers.mpc.horizon, raise "
                          f"timing.physics_step or shorten the run ({_budget()})")

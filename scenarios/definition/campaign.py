@@ -29,9 +29,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from scenarios.definition.settings import (CONTROLLERS, Scenario, read_scenario_table,
-                                           scenario_from_dict)
+from moving_slide.errors import BadInput
 from scenarios.definition.files import read_toml
+from scenarios.definition.settings import CONTROLLERS, Scenario, read_scenario_table, scenario_from_dict
 from scenarios.definition.tables import canonical_keys, coerce, did_you_mean
 
 DATA = Path(__file__).parent / "data" / "campaigns"
@@ -89,33 +89,33 @@ def field_hint(dotted: str, where: str) -> Any:
         name = part.replace("-", "_") if depth == 1 and parts[0] == "controllers" else part
         if name not in hints:
             prefix = ".".join(parts[:depth]) or "the scenario"
-            raise ValueError(f"{where}: {dotted!r} is not a scenario field: {prefix} has no "
+            raise BadInput(f"{where}: {dotted!r} is not a scenario field: {prefix} has no "
                              f"{part!r}{did_you_mean(name, hints)}; allowed there: "
                              f"{', '.join(sorted(hints))}")
         hint = hints[name]
         if depth < len(parts) - 1 and not dataclasses.is_dataclass(hint):
-            raise ValueError(f"{where}: {dotted!r} is not a scenario field: "
+            raise BadInput(f"{where}: {dotted!r} is not a scenario field: "
                              f"{'.'.join(parts[:depth + 1])} is a value, not a table")
         cls = hint
     if dataclasses.is_dataclass(cls):
-        raise ValueError(f"{where}: {dotted!r} is a table; name one of its fields "
+        raise BadInput(f"{where}: {dotted!r} is a table; name one of its fields "
                          f"({', '.join(sorted(_field_hints(cls)))})")
     return cls
 
 
 def _axis_values(table: Any, where: str) -> dict[str, list[Any]]:
     if not isinstance(table, dict):
-        raise ValueError(f"{where}: expected a table of \"dotted.key\" = [values], got {table!r}")
+        raise BadInput(f"{where}: expected a table of \"dotted.key\" = [values], got {table!r}")
     axes: dict[str, list[Any]] = {}
     for key, values in table.items():
         at = f"{where}.{json.dumps(key)}"
         if key == SCENARIO_AXIS:
-            raise ValueError(f"{at}: vary the scenario with the top-level 'scenario = [...]' list")
+            raise BadInput(f"{at}: vary the scenario with the top-level 'scenario = [...]' list")
         hint = field_hint(key, at)
         if not isinstance(values, list):
-            raise ValueError(f"{at}: expected a list of values, got {values!r}")
+            raise BadInput(f"{at}: expected a list of values, got {values!r}")
         if not values:
-            raise ValueError(f"{at}: the list is empty; give at least one value")
+            raise BadInput(f"{at}: the list is empty; give at least one value")
         axes[key] = [coerce(value, hint, f"{at}[{i}]") for i, value in enumerate(values)]
     return axes
 
@@ -124,20 +124,20 @@ def _seeds(value: Any) -> tuple[int, ...]:
     if isinstance(value, dict):
         unknown = set(value) - {"from", "count"}
         if unknown:
-            raise ValueError(f"seeds.{sorted(unknown)[0]}: unknown key; allowed: from, count")
+            raise BadInput(f"seeds.{sorted(unknown)[0]}: unknown key; allowed: from, count")
         start, count = value.get("from", 1), value.get("count", 1)
         for key, number, low in (("from", start, 0), ("count", count, 1)):
             if isinstance(number, bool) or not isinstance(number, int) or not low <= number <= MAX_SEEDS:
-                raise ValueError(f"seeds.{key}: must be an integer in [{low}, {MAX_SEEDS}], got {number!r}")
+                raise BadInput(f"seeds.{key}: must be an integer in [{low}, {MAX_SEEDS}], got {number!r}")
         return tuple(range(start, start + count))
     if isinstance(value, list) and value:
         for i, seed in enumerate(value):
             if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-                raise ValueError(f"seeds[{i}]: must be an integer >= 0, got {seed!r}")
+                raise BadInput(f"seeds[{i}]: must be an integer >= 0, got {seed!r}")
         if len(set(value)) != len(value):
-            raise ValueError(f"seeds: each seed once, got {value!r}")
+            raise BadInput(f"seeds: each seed once, got {value!r}")
         return tuple(value)
-    raise ValueError(f"seeds: expected {{from = N, count = M}} or a non-empty list of integers, "
+    raise BadInput(f"seeds: expected {{from = N, count = M}} or a non-empty list of integers, "
                      f"got {value!r}")
 
 
@@ -145,13 +145,13 @@ def _controllers(value: Any) -> tuple[str, ...]:
     if value is None:
         return CONTROLLERS
     if not isinstance(value, list) or not value:
-        raise ValueError(f"controllers: expected a non-empty list of names, got {value!r}")
+        raise BadInput(f"controllers: expected a non-empty list of names, got {value!r}")
     for i, name in enumerate(value):
         if name not in CONTROLLERS:
-            raise ValueError(f"controllers[{i}]: {name!r} is unknown{did_you_mean(str(name), CONTROLLERS)}; "
+            raise BadInput(f"controllers[{i}]: {name!r} is unknown{did_you_mean(str(name), CONTROLLERS)}; "
                              f"allowed: {', '.join(CONTROLLERS)}")
     if len(set(value)) != len(value):
-        raise ValueError(f"controllers: each controller once, got {value!r}")
+        raise BadInput(f"controllers: each controller once, got {value!r}")
     return tuple(value)
 
 
@@ -163,7 +163,7 @@ def _set_dotted(table: dict, dotted: str, value: Any) -> None:
     for part in parts[:-1]:
         child = node.setdefault(part, {})
         if not isinstance(child, dict):
-            raise ValueError(f"{dotted}: the scenario sets {part!r} to a value, not a table")
+            raise BadInput(f"{dotted}: the scenario sets {part!r} to a value, not a table")
         node = child
     node[parts[-1]] = list(value) if isinstance(value, tuple) else value
 
@@ -179,7 +179,7 @@ def _normalised_controllers(table: dict) -> dict:
 def _combinations(grid: dict[str, list], zipped: dict[str, list]) -> list[tuple[tuple[str, Any], ...]]:
     lengths = {len(v) for v in zipped.values()}
     if len(lengths) > 1:
-        raise ValueError("zip: every list must have the same length, got "
+        raise BadInput("zip: every list must have the same length, got "
                          + ", ".join(f"{k!r}: {len(v)}" for k, v in zipped.items()))
     zip_rows = list(zip(*zipped.values())) if zipped else [()]
     combos = []
@@ -202,35 +202,35 @@ def campaign_from_dict(document: dict, source: str, base_dir: Path | None = None
     try:
         return _campaign(document, source, base_dir or Path("."))
     except ValueError as error:
-        raise ValueError(f"{source}: {error}") from None
+        raise BadInput(f"{source}: {error}") from None
 
 
 def _campaign(document: dict, source: str, base_dir: Path) -> Campaign:
     for key in document:
         if key not in TOP_KEYS:
-            raise ValueError(f"{key}: unknown key{did_you_mean(key, TOP_KEYS)}; allowed: {', '.join(TOP_KEYS)}")
+            raise BadInput(f"{key}: unknown key{did_you_mean(key, TOP_KEYS)}; allowed: {', '.join(TOP_KEYS)}")
     description = document.get("description", "")
     if not isinstance(description, str):
-        raise ValueError(f"description: expected a string, got {description!r}")
+        raise BadInput(f"description: expected a string, got {description!r}")
     names = document.get("scenario")
     if isinstance(names, str):
         names = [names]
     if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
-        raise ValueError(f"scenario: expected a shipped name or .toml path, or a non-empty list of "
+        raise BadInput(f"scenario: expected a shipped name or .toml path, or a non-empty list of "
                          f"them, got {document.get('scenario')!r}")
     if len(set(names)) != len(names):
-        raise ValueError(f"scenario: each scenario once, got {names!r}")
+        raise BadInput(f"scenario: each scenario once, got {names!r}")
     controllers = _controllers(document.get("controllers"))
     seeds = _seeds(document.get("seeds", {"from": 1, "count": 1}))
     grid = _axis_values(document.get("grid", {}), "grid")
     zipped = _axis_values(document.get("zip", {}), "zip")
     both = set(grid) & set(zipped)
     if both:
-        raise ValueError(f"zip.{json.dumps(sorted(both)[0])}: also in [grid]; vary a key in one of them")
+        raise BadInput(f"zip.{json.dumps(sorted(both)[0])}: also in [grid]; vary a key in one of them")
     combos = _combinations(grid, zipped)
     runs = len(names) * len(combos) * len(controllers) * len(seeds)
     if runs > MAX_RUNS:
-        raise ValueError(f"the campaign has {runs:,} runs ({len(names)} scenarios x {len(combos)} grid "
+        raise BadInput(f"the campaign has {runs:,} runs ({len(names)} scenarios x {len(combos)} grid "
                          f"cells x {len(controllers)} controllers x {len(seeds)} seeds), allowed "
                          f"<= {MAX_RUNS:,}")
     tables = {}
@@ -239,7 +239,7 @@ def _campaign(document: dict, source: str, base_dir: Path) -> Campaign:
         try:
             tables[name] = _normalised_controllers(read_scenario_table(resolved))
         except ValueError as error:
-            raise ValueError(f"scenario = {name!r}: {error}") from None
+            raise BadInput(f"scenario = {name!r}: {error}") from None
     axes = ((SCENARIO_AXIS,) if len(names) > 1 else ()) + tuple(grid) + tuple(zipped)
     cells = []
     for name in names:
@@ -270,7 +270,7 @@ def load_campaign(name_or_path: str) -> Campaign:
         shipped = DATA / f"{name_or_path}.toml"
         if not shipped.is_file():
             names = shipped_campaigns()
-            raise ValueError(f"unknown campaign {name_or_path!r}{did_you_mean(name_or_path, names)}; "
+            raise BadInput(f"unknown campaign {name_or_path!r}{did_you_mean(name_or_path, names)}; "
                              f"shipped: {', '.join(names)}, or give a path to a .toml file")
         path = shipped
     document = read_toml("campaign file", path)

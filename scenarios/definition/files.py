@@ -1,5 +1,5 @@
 """Files in and out, decided in one place: what an input path is (a regular file, or what else
-it is), reading a TOML document into a one-line ``ValueError`` on any failure, the names a
+it is), reading a TOML document into a one-line ``BadInput`` on any failure, the names a
 run may give its outputs, and the atomic write every output goes through.
 
 Every layer above may use it (scenario and campaign files, the gain cache, recordings,
@@ -7,6 +7,8 @@ figures), so a new input or output inherits the same checks.
 """
 
 from __future__ import annotations
+
+from moving_slide.errors import BadInput
 
 import errno
 import os
@@ -27,29 +29,29 @@ def check_name(field: str, name: str) -> None:
     """A name that becomes part of file names: non-empty, printable, UTF-8, short enough that
     every file a run writes from it fits in one file-name component."""
     if not name or name.strip(".") == "" or any(c in name for c in "/\\\0"):
-        raise ValueError(f"{field}: must be a non-empty string without '/' or '\\' (it names the "
+        raise BadInput(f"{field}: must be a non-empty string without '/' or '\\' (it names the "
                          f"recordings), got {name!r}")
     if not name.isprintable():
-        raise ValueError(f"{field}: must hold printable characters only (it names the recordings), "
+        raise BadInput(f"{field}: must hold printable characters only (it names the recordings), "
                          f"got {name!r}")
     try:
         size = len(name.encode("utf-8"))
     except UnicodeEncodeError:
-        raise ValueError(f"{field}: must be valid UTF-8 (it names the recordings), got "
+        raise BadInput(f"{field}: must be valid UTF-8 (it names the recordings), got "
                          f"{name!r}") from None
     if size > MAX_NAME_BYTES:
-        raise ValueError(f"{field}: {size} bytes, allowed <= {MAX_NAME_BYTES} (a file name holds "
+        raise BadInput(f"{field}: {size} bytes, allowed <= {MAX_NAME_BYTES} (a file name holds "
                          f"{NAME_MAX} bytes and the recordings add up to {LONGEST_SUFFIX}), "
                          f"got {name[:40]!r}...")
 
 
 def check_path_encodable(option: str, path: Path) -> None:
-    """ValueError if ``path`` holds bytes that are not UTF-8 (a file name from another locale):
+    """BadInput if ``path`` holds bytes that are not UTF-8 (a file name from another locale):
     the recording and the JSON output could not name it, so it is refused before any work."""
     try:
         str(path).encode("utf-8")
     except UnicodeEncodeError:
-        raise ValueError(f"{option} {str(path)!r}: not a UTF-8 file name; rename it or use "
+        raise BadInput(f"{option} {str(path)!r}: not a UTF-8 file name; rename it or use "
                          f"another path") from None
 
 
@@ -63,43 +65,43 @@ def _kind(mode: int) -> str:
 
 
 def check_input_file(what: str, path: Path) -> Path:
-    """``path`` if it is a readable regular file (symlinks followed); else ValueError saying
+    """``path`` if it is a readable regular file (symlinks followed); else BadInput saying
     what it is: missing, a folder, a FIFO, a device, a socket, a symlink loop, unreadable."""
     check_path_encodable(what, path)
     try:
         mode = os.stat(path).st_mode
     except OSError as error:
         if error.errno == errno.ELOOP:
-            raise ValueError(f"{what} {str(path)!r} is a symlink loop") from None
+            raise BadInput(f"{what} {str(path)!r} is a symlink loop") from None
         if error.errno in (errno.ENOENT, errno.ENOTDIR):
             dangling = " (a symlink to a missing file)" if os.path.islink(path) else ""
-            raise ValueError(f"{what} {str(path)!r} does not exist{dangling}") from None
-        raise ValueError(f"{what} {str(path)!r} cannot be read ({error.strerror})") from None
+            raise BadInput(f"{what} {str(path)!r} does not exist{dangling}") from None
+        raise BadInput(f"{what} {str(path)!r} cannot be read ({error.strerror})") from None
     if not stat.S_ISREG(mode):
-        raise ValueError(f"{what} {str(path)!r} is {_kind(mode)}, expected a .toml file")
+        raise BadInput(f"{what} {str(path)!r} is {_kind(mode)}, expected a .toml file")
     if not os.access(path, os.R_OK):
-        raise ValueError(f"{what} {str(path)!r} cannot be read (permission denied)")
+        raise BadInput(f"{what} {str(path)!r} cannot be read (permission denied)")
     return path
 
 
 def read_toml(what: str, path: Path) -> dict:
-    """The parsed TOML document at ``path``; every failure is one ``ValueError`` line."""
+    """The parsed TOML document at ``path``; every failure is one ``BadInput`` line."""
     check_input_file(what, path)
     try:
         data = path.read_bytes()
     except OSError as error:
-        raise ValueError(f"{what} {str(path)!r} cannot be read ({error.strerror})") from None
+        raise BadInput(f"{what} {str(path)!r} cannot be read ({error.strerror})") from None
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as error:
-        raise ValueError(f"{path}: not a UTF-8 text file (byte {error.start}: "
+        raise BadInput(f"{path}: not a UTF-8 text file (byte {error.start}: "
                          f"{data[error.start]:#04x})") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{path}: TOML syntax error: {error}") from None
+        raise BadInput(f"{path}: TOML syntax error: {error}") from None
     except RecursionError:
-        raise ValueError(f"{path}: values nested too deeply (a scenario nests at most a few "
+        raise BadInput(f"{path}: values nested too deeply (a scenario nests at most a few "
                          f"levels)") from None
 
 

@@ -29,6 +29,8 @@ import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
+from moving_slide.errors import BadInput
+
 T = TypeVar("T")
 
 MIN_MAGNITUDE = 1e-12
@@ -39,7 +41,7 @@ INT_RANGE = (-(2 ** 63), 2 ** 63 - 1)
 def _check_magnitude(value: float, where: str) -> None:
     size = abs(value)
     if math.isfinite(size) and size != 0.0 and not MIN_MAGNITUDE <= size <= MAX_MAGNITUDE:
-        raise ValueError(f"{where}: {value!r} is out of the range of a setting: allowed 0 or "
+        raise BadInput(f"{where}: {value!r} is out of the range of a setting: allowed 0 or "
                          f"{MIN_MAGNITUDE:g} <= |value| <= {MAX_MAGNITUDE:g}")
 
 
@@ -78,38 +80,40 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
                 out_of_range = out_of_range or (error if "out of the range" in str(error) else None)
         if out_of_range is not None:
             raise out_of_range
-        raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+        raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
     if origin is Mapping:  # a table of names to values, e.g. plant.randomise
         if not isinstance(value, Mapping):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
         return {key: coerce(v, typing.get_args(hint)[1], f"{where}.{key}") for key, v in value.items()}
     if origin is tuple:
         args = typing.get_args(hint)
         if not isinstance(value, (list, tuple)):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
         if len(args) == 2 and args[1] is Ellipsis:
             return tuple(coerce(v, args[0], f"{where}[{i}]") for i, v in enumerate(value))
         if len(value) != len(args):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {len(value)} values")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {len(value)} values")
         return tuple(coerce(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
     if hint is float:  # nan / inf pass here: the dataclass's range check names the range
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"{where}: expected a number, got {value!r}")
+            raise BadInput(f"{where}: expected a number, got {value!r}")
         if isinstance(value, int) and not INT_RANGE[0] <= value <= INT_RANGE[1]:
-            raise ValueError(f"{where}: {value!r} is out of the range of a setting: allowed 0 or "
+            raise BadInput(f"{where}: {value!r} is out of the range of a setting: allowed 0 or "
                              f"{MIN_MAGNITUDE:g} <= |value| <= {MAX_MAGNITUDE:g}")
         _check_magnitude(float(value), where)
         return float(value)
     if hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"{where}: expected an integer, got {value!r}")
+            raise BadInput(f"{where}: expected an integer, got {value!r}")
         if not INT_RANGE[0] <= value <= INT_RANGE[1]:
-            raise ValueError(f"{where}: {value} is out of the range of an integer setting: "
+            raise BadInput(f"{where}: {value} is out of the range of an integer setting: "
                              f"allowed [{INT_RANGE[0]}, {INT_RANGE[1]}] (int64)")
         return value
+    if hint is type(None):  # TOML has no null: an optional field is given a value or omitted
+        raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
     if hint is bool or hint is str:
         if not isinstance(value, hint):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
         return value
     if dataclasses.is_dataclass(hint):
         return from_table(hint, value, where)
@@ -119,14 +123,15 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
 def from_table(cls: type[T], table: Any, where: str) -> T:
     """Instantiate dataclass ``cls`` from a TOML table located at ``where``."""
     if not isinstance(table, Mapping):
-        raise ValueError(f"{where}: expected a table, got {table!r}")
+        raise BadInput(f"{where}: expected a table, got {table!r}")
     hints = typing.get_type_hints(cls)
-    names = [f.name for f in dataclasses.fields(cls) if f.init]
+    # a field whose metadata says where it comes from ("from": "timing.Ts") is set there
+    names = [f.name for f in dataclasses.fields(cls) if f.init and "from" not in f.metadata]
     table = canonical_keys(table, where)
     for key in table:
         if key not in names:
             shown = key if key.isprintable() and key.strip() else repr(key)
-            raise ValueError(
+            raise BadInput(
                 f"{where}.{shown}: unknown key{did_you_mean(key, names)}; allowed: {', '.join(names)}"
             )
     values = {key: coerce(value, hints[key], f"{where}.{key}") for key, value in table.items()}
@@ -134,10 +139,10 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
         built = cls(**values)
     except ValueError as error:
         message = str(error)
-        raise ValueError(message if message.startswith(where) else f"{where}: {message}") from None
+        raise BadInput(message if message.startswith(where) else f"{where}: {message}") from None
     for key, value in values.items():  # the net under the range checks: no nan / inf gets in
         if not _finite(value):
-            raise ValueError(f"{where}.{key}: must be finite, got {table[key]!r}")
+            raise BadInput(f"{where}.{key}: must be finite, got {table[key]!r}")
     return built
 
 
@@ -148,7 +153,7 @@ def canonical_keys(table: Mapping[str, Any], where: str) -> dict[str, Any]:
     for key, value in table.items():
         name = key.replace("-", "_")
         if name in seen:
-            raise ValueError(f"{where}: keys {seen[name]!r} and {key!r} name the same field "
+            raise BadInput(f"{where}: keys {seen[name]!r} and {key!r} name the same field "
                              f"{name!r}; keep one")
         seen[name] = key
         canonical[name] = value

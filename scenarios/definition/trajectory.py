@@ -20,6 +20,8 @@ from functools import cached_property
 
 import numpy as np
 
+from moving_slide.checks import check_range
+from moving_slide.errors import BadInput, StateError
 from robot.kinematics import Kinematics
 from robot.parameters import SlideParameters
 
@@ -70,14 +72,14 @@ class STrajectory:
 
     def __post_init__(self) -> None:
         for name in ("radius", "line_length", "motion", "ramp"):
-            _positive(name, getattr(self, name))
+            check_range(name, getattr(self, name), 0, open_low=True)
         if not (math.isfinite(self.rest) and self.rest >= 0.0):
-            raise ValueError(f"rest = {self.rest!r}: must lie in [0, inf) s")
+            raise BadInput(f"rest = {self.rest!r}: must lie in [0, inf) s")
         if not self.ramp <= self.motion / 2:
-            raise ValueError(f"ramp = {self.ramp!r}: must lie in (0, motion / 2 = {self.motion / 2}] s")
+            raise BadInput(f"ramp = {self.ramp!r}: must lie in (0, motion / 2 = {self.motion / 2}] s")
         for name in ("centre_x", "centre_y", "tilt_deg"):
             if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"{name} = {getattr(self, name)!r}: must be finite")
+                raise BadInput(f"{name} = {getattr(self, name)!r}: must be finite")
         # reach and singularity margin depend on the robot: the scenario checks them with its own
 
     @cached_property
@@ -132,7 +134,7 @@ class STrajectory:
     def sample(self, Ts: float) -> ReferenceSamples:
         """Reference at t_k = k Ts, k = 0 .. duration / Ts."""
         if not (math.isfinite(Ts) and 0.0 < Ts <= self.duration / 10):
-            raise ValueError(f"Ts = {Ts!r}: must lie in (0, {self.duration / 10}] s")
+            raise BadInput(f"Ts = {Ts!r}: must lie in (0, {self.duration / 10}] s")
         t = np.arange(int(math.floor(self.duration / Ts + 1e-9)) + 1) * Ts
         s, sd, sdd = self._progress(t)
         p, tangent, kappa = self._along(s)
@@ -171,14 +173,9 @@ class STrajectory:
             poses = np.column_stack((p, np.zeros(len(p))))
             try:
                 margin = kin.singularity_margin(poses)
-            except ValueError as error:
-                raise ValueError(f"S trajectory segment '{seg.label}': {error}") from None
+            except StateError as error:
+                raise BadInput(f"S trajectory segment '{seg.label}': {error}") from None
             if np.min(margin) < params.min_margin:
                 k = int(np.argmin(margin))
-                raise ValueError(f"S trajectory segment '{seg.label}' passes {np.round(p[k], 4)} "
+                raise BadInput(f"S trajectory segment '{seg.label}' passes {np.round(p[k], 4)} "
                                  f"with singularity margin {margin[k]:.3f}, allowed >= {params.min_margin}")
-
-
-def _positive(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} = {value!r}: must lie in (0, inf)")

@@ -7,6 +7,7 @@ import os
 import shutil
 from pathlib import Path
 
+from moving_slide.errors import BadInput
 from scenarios.definition.files import check_path_encodable, write_atomically
 from scenarios.definition.settings import Scenario
 from scenarios.simulation.runlog import RunLog
@@ -16,7 +17,7 @@ def _pyplot():
     try:
         import matplotlib
     except ImportError:
-        raise ValueError("--figure needs matplotlib: pip install 'moving-slide[figure]'") from None
+        raise BadInput("the figure needs matplotlib: pip install 'moving-slide[figure]'") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt
@@ -26,28 +27,28 @@ FIGURE_BYTES = 4 * 2 ** 20  # a figure's largest file (svg of a long run), with 
 
 
 def check_figure_path(path: Path) -> None:
-    """ValueError before any work if the figure cannot be written."""
+    """BadInput before any work if the figure cannot be written."""
     _pyplot()
     if path.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise ValueError(f"--figure {str(path)!r}: must end in .png, .pdf or .svg")
+        raise BadInput(f"figure {str(path)!r}: must end in .png, .pdf or .svg")
     folder = path.parent if str(path.parent) else Path(".")
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"--figure {str(path)!r}: {str(folder)!r} is a file, not a folder")
+        raise BadInput(f"figure {str(path)!r}: {str(folder)!r} is a file, not a folder")
     if not folder.is_dir():
-        raise ValueError(f"--figure {str(path)!r}: folder {str(folder)!r} does not exist")
+        raise BadInput(f"figure {str(path)!r}: folder {str(folder)!r} does not exist")
     if path.is_dir():
-        raise ValueError(f"--figure {str(path)!r}: is a folder, expected a file path")
-    check_path_encodable("--figure", path)
+        raise BadInput(f"figure {str(path)!r}: is a folder, expected a file path")
+    check_path_encodable("figure", path)
     probe = folder / f".moving-slide-write-test-{os.getpid()}"
     try:
         probe.touch()
         probe.unlink()
     except OSError as error:
-        raise ValueError(f"--figure {str(path)!r}: folder {str(folder)!r} is not writable "
+        raise BadInput(f"figure {str(path)!r}: folder {str(folder)!r} is not writable "
                          f"({error.strerror})") from None
     free = shutil.disk_usage(folder).free
     if free < FIGURE_BYTES:
-        raise ValueError(f"--figure {str(path)!r}: {free} bytes free in {str(folder)!r}, a figure "
+        raise BadInput(f"figure {str(path)!r}: {free} bytes free in {str(folder)!r}, a figure "
                          f"needs up to {FIGURE_BYTES}")
 
 

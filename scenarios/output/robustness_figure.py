@@ -32,7 +32,7 @@ def draw_robustness(path: Path, curves: Sequence[Curve], markers: Sequence[Marke
             if k == key:
                 for design, radius in radii.items():
                     ax.plot(values, radius, styles[w], color=_COLOURS[design], label=f"{design} ({w})")
-        for w, k, design, value, completed in markers:
+        for _weights, k, design, value, completed in markers:
             if k == key:
                 ax.plot(value, 1.0, "o" if completed else "x", color=_COLOURS[design], mfc="none", ms=8)
         ax.axhline(1.0, color="black", lw=0.8)

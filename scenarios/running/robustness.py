@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from moving_slide.errors import BadInput
 from robot import MovingSlide, PlantDifferences, averaged_model
 from robot.stability import along, largest_stable, platform_scale
 from scenarios.definition.settings import Scenario
@@ -48,7 +49,7 @@ def mismatch(scenario: Scenario, key: str) -> Callable[[float], PlantDifferences
         return platform_scale(scenario.robot.parameters, scenario.plant)
     if key == "mass_scale":
         return along("mass_scale", scenario.plant)
-    raise ValueError(f"mismatch {key!r}: must be one of {', '.join(MISMATCHES)}")
+    raise BadInput(f"mismatch {key!r}: must be one of {', '.join(MISMATCHES)}")
 
 
 def mismatched(scenario: Scenario, key: str, value: float) -> Scenario:

@@ -1,5 +1,6 @@
 """Shared fixtures: the paper scenarios' comparisons, run once per test session; a short
-scenario (2.4 s, two noise bursts) so that campaigns of many runs stay quick."""
+scenario (2.4 s, two noise bursts) so that campaigns of many runs stay quick (the gain cache
+is the suite's private one, tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -9,15 +10,6 @@ import pytest
 
 from scenarios.definition.settings import load_scenario
 from scenarios.running.experiment import compare
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _private_gain_cache(tmp_path_factory):
-    """Tests synthesise into their own cache, never the user's."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("MOVING_SLIDE_CACHE", str(tmp_path_factory.mktemp("gain-cache")))
-    yield
-    mp.undo()
 
 
 @pytest.fixture(scope="session")

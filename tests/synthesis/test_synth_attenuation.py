@@ -13,8 +13,17 @@ import math
 import numpy as np
 import pytest
 
-from synthesis.attenuation import (DESIGNS, DisturbanceSpec, _drive, _fan_out, compare_designs,
-                                   compare_loops, design_gains, power_gain, sweep_worst_case)
+from synthesis.attenuation import (
+    DESIGNS,
+    DisturbanceSpec,
+    _drive,
+    _fan_out,
+    compare_designs,
+    compare_loops,
+    design_gains,
+    power_gain,
+    sweep_worst_case,
+)
 from synthesis.plant import paper_plant
 from synthesis.sampling import sample
 from synthesis.shaping import anisotropic_filter

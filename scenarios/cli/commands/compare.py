@@ -6,21 +6,29 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from scenarios.evaluation.claims import evaluate
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, emit, say,
-                                       scenario_and_seed, status_exit)
-from scenarios.definition.settings import CONTROLLERS, load_scenario
-from scenarios.evaluation.outcome import RunOutcome
-from scenarios.running.experiment import check_recordings, compare, recording_path
-from scenarios.output.report import claims_text, comparison_json, table
+from controllers.registry import CONTROLLERS
+from moving_slide.errors import BadInput
+from scenarios.cli.commands.common import (
+    DEFAULT_FOLDER,
+    add_scenario_arguments,
+    emit,
+    naming,
+    say,
+    scenario_and_seed,
+    status_exit,
+)
+
+if TYPE_CHECKING:
+    from scenarios.evaluation.outcome import RunOutcome
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "compare", help="run all five controllers on a scenario and check the paper's claims",
-        description="Run mpc, mpc-tuned, h2, hinf and anisotropic on the same scenario and "
-                    "noise; print metrics and the paper's claims; write one .rrd per run.")
+        "compare", help="run every controller on a scenario and check the paper's claims",
+        description=f"Run {', '.join(CONTROLLERS)} on the same scenario and noise; print "
+                    "metrics and the paper's claims; write one .rrd per run.")
     add_scenario_arguments(parser)
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
                         help=f"folder for the recordings (default: {DEFAULT_FOLDER})")
@@ -45,6 +53,11 @@ def _progress(total: int, finished: dict[str, RunOutcome]):
 
 
 def handle(args: argparse.Namespace) -> int:
+    # here, not at import: the runs need MuJoCo, Pinocchio and Rerun, --help none of them
+    from scenarios.definition.settings import load_scenario
+    from scenarios.evaluation.claims import evaluate
+    from scenarios.output.report import claims_text, comparison_json, table
+    from scenarios.running.experiment import check_recordings, compare, recording_path
     scenario, seed = scenario_and_seed(args)
     folder = args.out
     if folder is None:
@@ -52,31 +65,33 @@ def handle(args: argparse.Namespace) -> int:
         folder = DEFAULT_FOLDER
     if not folder.is_dir():
         what = "is a file, not a folder" if folder.exists() else "folder does not exist"
-        raise ValueError(f"--out {str(folder)!r}: {what}")
+        raise BadInput(f"--out {str(folder)!r}: {what}")
     try:
         baseline = load_scenario(scenario.baseline) if scenario.baseline else None
-    except ValueError as error:
-        raise ValueError(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
+    except BadInput as error:
+        raise BadInput(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
     # every output is checked before the first run: the recordings (unique names, none a
     # folder, room on the disk) and the figure
     tag = "baseline" if baseline is not None and baseline.name == scenario.name else ""
-    planned = [recording_path(folder, scenario, name, seed) for name in CONTROLLERS]
+    planned = [recording_path(folder, scenario, name, seed) for name in tuple(CONTROLLERS)]
     if baseline is not None:
-        planned += [recording_path(folder, baseline, name, seed, tag) for name in CONTROLLERS]
+        planned += [recording_path(folder, baseline, name, seed, tag) for name in tuple(CONTROLLERS)]
     steps = max(round(s.duration / s.timing.Ts) for s in (scenario, baseline) if s is not None)
-    check_recordings(planned, steps)
+    with naming("--out"):
+        check_recordings(planned, steps)
     if args.figure is not None:
         from scenarios.output.figure import check_figure_path
-        check_figure_path(args.figure)
+        with naming("--figure"):
+            check_figure_path(args.figure)
 
     outcomes: dict[str, RunOutcome] = {}
     base_outcomes: dict[str, RunOutcome] = {}
     try:
-        compare(scenario, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS), outcomes))
+        compare(scenario, seed, folder, tuple(CONTROLLERS), _progress(len(CONTROLLERS), outcomes))
         statuses = [o.log.status for o in outcomes.values()]
         if baseline is not None and "interrupted" not in statuses:
             say(f"baseline {baseline.name} for the 'best settings' claim:")
-            compare(baseline, seed, folder, CONTROLLERS,
+            compare(baseline, seed, folder, tuple(CONTROLLERS),
                     _progress(len(CONTROLLERS), base_outcomes), tag)
     except BaseException:  # the runs that finished still print their metrics
         if outcomes:

@@ -6,12 +6,16 @@ import argparse
 import json
 from pathlib import Path
 
-from scenarios.simulation.build import check_controller_name
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, emit, say,
-                                       scenario_and_seed, status_exit)
-from scenarios.definition.settings import CONTROLLERS
-from scenarios.running.experiment import check_recordings, recording_path, run_one
-from scenarios.output.report import outcome_json, table
+from controllers.registry import CONTROLLERS
+from scenarios.cli.commands.common import (
+    DEFAULT_FOLDER,
+    add_scenario_arguments,
+    emit,
+    naming,
+    say,
+    scenario_and_seed,
+    status_exit,
+)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -26,13 +30,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def handle(args: argparse.Namespace) -> int:
+    # here, not at import: the run needs MuJoCo, Pinocchio and Rerun, --help none of them
+    from scenarios.output.report import outcome_json, table
+    from scenarios.running.experiment import check_recordings, recording_path, run_one
+    from scenarios.simulation.build import check_controller_name
     name = check_controller_name(args.controller)
     scenario, seed = scenario_and_seed(args)
     out = args.out
     if out is None:
         DEFAULT_FOLDER.mkdir(exist_ok=True)
         out = recording_path(DEFAULT_FOLDER, scenario, name, seed)
-    check_recordings([out], round(scenario.duration / scenario.timing.Ts))
+    with naming("--out"):
+        check_recordings([out], round(scenario.duration / scenario.timing.Ts))
     outcome = run_one(scenario, name, seed, out)
     if args.json:
         emit(json.dumps({"scenario": scenario.name, "seed": seed, "controller": name,

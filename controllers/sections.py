@@ -1,0 +1,23 @@
+"""The settings of the static state-feedback controllers as a scenario file states them
+(``[controllers.h2]``, ...): the synthesis weights and level. The predictive controllers'
+sections are their own settings, ``MPCSettings`` and ``TunedMPCSettings``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from moving_slide.checks import check_finite_at_least, check_positive
+
+
+@dataclass(frozen=True)
+class StaticEntry:
+    """Static state feedback synthesised offline (eqs. 23-35) on the averaged model."""
+
+    Qy: float = 0.05  # the paper's identical weights (as MPCSettings')
+    Qu: float = 1e-4
+    a: float = 0.25   # mean anisotropy level (the anisotropic design; reported for all)
+
+    def __post_init__(self) -> None:
+        check_positive("Qy", self.Qy)
+        check_positive("Qu", self.Qu)
+        check_finite_at_least("a", self.a, 0.0)
