@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from moving_slide.checks import check_finite_at_least, check_positive
+from moving_slide.checks import check_finite_at_least, check_positive, check_weight_ratio
 
 
 @dataclass(frozen=True)
@@ -21,3 +21,4 @@ class StaticEntry:
         check_positive("Qy", self.Qy)
         check_positive("Qu", self.Qu)
         check_finite_at_least("a", self.a, 0.0)
+        check_weight_ratio(self.Qy, self.Qu)

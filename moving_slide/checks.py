@@ -73,3 +73,17 @@ def square_root_weight(name: str, value: object, size: int) -> float | np.ndarra
         raise BadInput(f"{name} = {array.tolist()!r}: {allowed}")
     array.setflags(write=False)
     return array
+
+
+MAX_WEIGHT_RATIO = 1e8  # (Qy / Qu)^2 <= 1e16: the design's Hessian stays within double precision
+
+
+def check_weight_ratio(qy: float, qu: float) -> None:
+    """The weights' ratio bounds the condition of the design problem: the cost's Hessian has
+    terms Qy^2 and Qu^2 side by side, so beyond (Qy / Qu)^2 = 1 / eps ~ 1e16 (either way) one of
+    them is lost in rounding and no design can be trusted."""
+    ratio = qy / qu
+    if not 1.0 / MAX_WEIGHT_RATIO <= ratio <= MAX_WEIGHT_RATIO:
+        raise BadInput(f"Qy / Qu = {qy:g} / {qu:g} = {ratio:.3g}: must lie in "
+                         f"[{1 / MAX_WEIGHT_RATIO:g}, {MAX_WEIGHT_RATIO:g}] (beyond, (Qy / Qu)^2 "
+                         f"exceeds 1 / machine epsilon and the design is lost in rounding)")

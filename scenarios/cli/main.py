@@ -5,10 +5,10 @@ subparser and sets ``handler`` to a function ``(args) -> int``. The errors of
 :mod:`moving_slide.errors` are printed here as one line, without a traceback, and exit with
 their code: 2 bad input, 3 a state no model can take (a run that diverges returns 3 too),
 4 a synthesis without a verified gain; an ``OSError`` or a package of this project
-shadowed by another distribution's (``moving_slide.installation``) exits 1; a Ctrl-C, SIGTERM or SIGHUP is one line and exit code 128 + the
-signal (one handler, ``commands.common.install_stop_handlers``). Any
-other exception is a bug and stays a traceback.
-Nothing but the result goes to stdout; a closed stderr or stdout costs no output file.
+shadowed by another distribution's (``moving_slide.installation``) exits 1; a Ctrl-C,
+SIGTERM or SIGHUP is one line and exit code 128 + the signal (one handler,
+``commands.common.install_stop_handlers``). Any other exception is a bug and stays a
+traceback. Nothing but the result goes to stdout; a closed stderr or stdout costs no file.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import threading
 from collections.abc import Sequence
 from typing import NoReturn
 
-from moving_slide.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, MovingSlideError
+from moving_slide.errors import EXIT_BAD_INPUT, MovingSlideError
 from moving_slide.installation import check_packages
 
 

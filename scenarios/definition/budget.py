@@ -12,9 +12,9 @@ Costs measured on the reference machine (one core, ``OPENBLAS_NUM_THREADS=1``):
 
 from __future__ import annotations
 
-from moving_slide.errors import BadInput
-
 import math
+
+from moving_slide.errors import BadInput
 
 MEMORY_BUDGET_BYTES = 4 * 2 ** 30  # one run: at most 4 GiB
 TIME_BUDGET_S = 3600.0             # one run: at most an hour of estimated compute

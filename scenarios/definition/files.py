@@ -8,8 +8,6 @@ figures), so a new input or output inherits the same checks.
 
 from __future__ import annotations
 
-from moving_slide.errors import BadInput
-
 import errno
 import os
 import stat
@@ -17,6 +15,8 @@ import tomllib
 import uuid
 from collections.abc import Callable
 from pathlib import Path
+
+from moving_slide.errors import BadInput
 
 NAME_MAX = 255  # bytes of one file-name component (ext4, xfs, btrfs, tmpfs, APFS, NTFS)
 # the longest suffix a run adds to a scenario name: -<controller>-baseline-seed<2^63>.rrd,

@@ -38,9 +38,9 @@ import scipy.linalg
 
 from controllers.sections import StaticEntry
 from robot import MovingSlide, averaged_model
+from scenarios.definition.files import write_text_atomically
 from scenarios.definition.settings import Scenario
 from synthesis.plant import GeneralisedPlant
-from scenarios.definition.files import write_text_atomically
 from synthesis.result import SynthesisResult, closed_loop
 from synthesis.sysnorm import h2_norm, hinf_norm
 

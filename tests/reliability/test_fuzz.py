@@ -14,7 +14,6 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
 from scenario_fuzz import CONTROLLERS, check_document, documents, to_toml
 
 

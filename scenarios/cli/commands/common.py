@@ -11,7 +11,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from moving_slide.errors import EXIT_DIVERGED, EXIT_INTERRUPTED, BadInput
+from moving_slide.errors import EXIT_DIVERGED, BadInput
 
 if TYPE_CHECKING:
     from scenarios.definition.settings import Scenario
