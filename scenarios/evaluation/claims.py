@@ -83,8 +83,11 @@ def tuning_follows_noise(log: RunLog) -> Claim:
     """III-C / V-B: when the noise grows, Q_y is decreased, and vice versa."""
     q = np.column_stack([v for k, v in sorted(log.extras.items()) if k.startswith("q_y_")])
     burst = in_windows(log.t, log.noise_windows)
+    text = "the tuned Qy is lowered while the noise is amplified"
+    if not burst.any() or burst.all():  # a mean of nothing would be a RuntimeWarning and nan
+        return _claim(text, False, "not evaluable: no step inside and outside a noise window")
     inside, outside = float(np.mean(q[burst])), float(np.mean(q[~burst]))
-    return _claim("the tuned Qy is lowered while the noise is amplified", inside < outside,
+    return _claim(text, inside < outside,
                   f"mean q_y in bursts {inside:.4g}, outside {outside:.4g}")
 
 

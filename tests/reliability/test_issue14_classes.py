@@ -145,6 +145,7 @@ def test_closed_or_broken_stdout_and_stderr_cost_no_file(tmp_path: Path) -> None
 
 # --- class 4 ---------------------------------------------------------------------------
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")
 def test_a_baseline_of_the_same_name_gets_its_own_recordings(tmp_path: Path, capsys) -> None:
     base = _write(tmp_path, "base", 'name = "same"\n' + SHORT)
     main_file = _write(tmp_path, "main", f'name = "same"\nbaseline = "{base}"\n'
