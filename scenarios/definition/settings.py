@@ -31,7 +31,7 @@ from scenarios.definition.disturbances import NoiseSettings
 from scenarios.definition.effort import needed_torque
 from scenarios.definition.files import check_input_file, check_name, read_toml
 from scenarios.definition.tables import did_you_mean, from_table
-from scenarios.definition.trajectory import STrajectory
+from scenarios.definition.trajectory import STrajectory, Trajectory, trajectory_from_table
 
 DATA = Path(__file__).parent / "data"
 CONTROLLERS = tuple(REGISTERED)  # the registered controllers' names, in order
@@ -130,10 +130,10 @@ class Scenario:
     name: str
     description: str = ""
     seed: int = 0
-    repeat: int = 1   # traversals of the S, forward and back alternately (long runs)
+    repeat: int = 1   # traversals of the trajectory, forward and back alternately (long runs)
     baseline: str = ""  # a scenario this one claims to improve on (e.g. paper-best vs paper-identical)
     timing: TimingSettings = TimingSettings()
-    trajectory: STrajectory = STrajectory()
+    trajectory: Trajectory = STrajectory()  # any kind of scenarios.definition.trajectory.KINDS
     noise: NoiseSettings = NoiseSettings()
     robot: RobotSettings = RobotSettings()
     plant: PlantDifferences = PlantDifferences()
@@ -166,11 +166,9 @@ class Scenario:
             if end > self.duration + 1e-12:
                 raise BadInput(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
                                  f"allowed within [0, {self.duration:g}] s")
-        if self.controllers.mpc_tuned.nominal_error_std is None and self.noise.measurement_std == 0.0:
-            raise BadInput("controllers.mpc_tuned.nominal_error_std: must be given (> 0) when "
-                             "noise.measurement_std is 0 (nothing to derive it from)")
         try:
-            self.trajectory.check_reach(self.robot)
+            self.trajectory.check_period(self.timing.Ts)
+            self.trajectory.check_reach(self.robot.parameters)
         except ValueError as error:
             raise BadInput(f"trajectory: {error}") from None
         self._check_plant()
@@ -207,8 +205,10 @@ class Scenario:
                                    for samples in ((once, back) if self.repeat > 1 else (once,))])
             if limit < need.max():
                 k = int(np.argmax(need))
-                where = (f"at t = {once.t[k]:.2f} s" if k < once.t.size else
-                         f"{once.t[k - once.t.size]:.2f} s into the way back")
+                back_k = k - once.t.size  # the way back is the traversal reversed in time
+                where = (self.trajectory.where(once.t[k], once.y[k]) if k < once.t.size else
+                         f"{once.t[back_k]:.2f} s into the way back, i.e. "
+                         f"{self.trajectory.where(once.t[-1] - once.t[back_k], back.y[back_k])}")
                 raise BadInput(f"robot.torque_limit = {limit!r}: the reference needs {need.max():.4g} N m "
                                  f"(the simulated robot following it exactly, {where}), "
                                  f"allowed >= {need.max():.4g} N m")
@@ -243,10 +243,13 @@ def _resolved_sections(controllers, Ts: float, robot: RobotSettings):
     return dataclasses.replace(controllers, **changes) if changes else controllers
 
 
-def scenario_from_dict(table: dict, source: str) -> Scenario:
-    """A Scenario from a parsed TOML document (``source`` names it in errors)."""
+def scenario_from_dict(table: dict, source: str, folder: Path = Path(".")) -> Scenario:
+    """A Scenario from a parsed TOML document (``source`` names it in errors; files it names,
+    such as a CSV trajectory, are relative to ``folder``)."""
     table = dict(table)
     try:
+        if isinstance(table.get("trajectory"), dict):
+            table["trajectory"] = trajectory_from_table(table["trajectory"], "scenario.trajectory", folder)
         return from_table(Scenario, table, "scenario")
     except ValueError as error:
         raise BadInput(f"{source}: {str(error).removeprefix('scenario.').removeprefix('scenario: ')}") from None
@@ -309,4 +312,5 @@ def load_scenario(name_or_path: str) -> Scenario:
     >>> pushed.noise.process_std, pushed.noise.measurement_std
     (0.01, 5e-05)
     """
-    return scenario_from_dict(read_scenario_table(name_or_path), str(scenario_path(name_or_path)))
+    path = scenario_path(name_or_path)
+    return scenario_from_dict(read_scenario_table(name_or_path), str(path), path.parent)

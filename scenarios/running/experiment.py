@@ -26,7 +26,7 @@ from scenarios.definition.reference import scenario_reference
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.evaluation.metrics import run_metrics
 from scenarios.evaluation.outcome import RunOutcome
-from scenarios.simulation.build import build_controller, check_controller_name
+from scenarios.simulation.build import build_controller, check_buildable
 from scenarios.simulation.loop import simulate
 from scenarios.simulation.runlog import RunLog
 
@@ -156,7 +156,7 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
     True
     """
     if isinstance(controller, str):
-        check_controller_name(controller)
+        check_buildable(controller, scenario)
     if out is not None:
         folder = Path(out).parent
         try:
@@ -251,6 +251,8 @@ def compare(scenario: Scenario, seed: int, folder: Path | None = None,
     ...      == outcomes["h2"].log.measured[0, 0] - outcomes["h2"].log.y[0, 0])   # same noise
     True
     """
+    for name in controllers:
+        check_buildable(name, scenario)
     outcomes: dict[str, RunOutcome] = {}
     for name in controllers:
         try:
