@@ -119,6 +119,10 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
         return value
     if dataclasses.is_dataclass(hint):
         return from_table(hint, value, where)
+    if isinstance(hint, type) and isinstance(value, hint):  # built already (a trajectory kind)
+        return value
+    if isinstance(hint, type) and not isinstance(value, Mapping):  # a value where a table belongs
+        raise BadInput(f"{where}: expected a table, got {value!r}")
     raise TypeError(f"unsupported settings annotation {hint!r} at {where}")
 
 
