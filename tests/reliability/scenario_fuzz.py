@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 
 from scenarios.cli.main import main
 from scenarios.definition.settings import CONTROLLERS, Scenario, load_scenario
+from scenarios.definition.trajectory import KINDS
 
 # 0 completed, 2 bad input, 3 diverged; 4: a synthesis without a verified gain (issue 9's
 # exception hierarchy, EXIT_SYNTHESIS, once merged)
@@ -49,6 +50,10 @@ def _tables(cls: type) -> dict[str, dict[str, Any]]:
 
 
 TABLES = _tables(Scenario)
+del TABLES[""]["trajectory"]  # an abstract kind: its fields are those of the kinds
+TABLES["trajectory"] = {"kind": str}
+for _kind in KINDS.values():
+    TABLES["trajectory"].update(_tables(_kind)[""])
 TABLES = {path.replace("controllers.mpc_tuned", "controllers.mpc-tuned"): fields
           for path, fields in TABLES.items() if fields}
 
@@ -66,6 +71,9 @@ values = st.recursive(scalars, lambda inner: st.one_of(st.lists(inner, max_size=
 
 def _value_for(hint: Any) -> st.SearchStrategy:
     """Mostly values of the field's own type (so many documents validate), often anything."""
+    if hint is str:
+        typed = st.one_of(st.sampled_from(sorted(KINDS)), st.text(max_size=30))
+        return st.one_of(typed, values)
     typed = {float: numbers, int: integers, bool: st.booleans(), str: st.text(max_size=30)}.get(hint)
     if typing.get_origin(hint) is tuple:
         typed = st.lists(st.one_of(numbers, st.lists(numbers, max_size=3)), max_size=4)
