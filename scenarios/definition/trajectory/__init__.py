@@ -42,7 +42,7 @@ def trajectory_from_table(table: dict[str, Any], where: str, folder: Path) -> Tr
     """
     table = dict(table)
     kind = table.pop("kind", "s")
-    if kind not in KINDS:
+    if not isinstance(kind, str) or kind not in KINDS:
         raise BadInput(f"{where}.kind: unknown kind {kind!r}{did_you_mean(str(kind), KINDS)}; "
                          f"allowed: {', '.join(KINDS)}")
     return KINDS[kind].from_table(table, where, folder)

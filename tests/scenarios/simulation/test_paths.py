@@ -32,8 +32,10 @@ def test_the_averaged_model_is_the_mean_along_the_users_path():
     A, B = averaged_plant_matrices(scenario)
     slide, ref = MovingSlide(scenario.robot), scenario.trajectory.sample(scenario.timing.Ts)
     pairs = [slide.discrete_model(y, yd, scenario.timing.Ts) for y, yd in zip(ref.y, ref.yd)]
-    assert np.allclose(A, np.mean([a for a, _ in pairs], axis=0), rtol=1e-13, atol=1e-16)
-    assert np.allclose(B, np.mean([b for _, b in pairs], axis=0), rtol=1e-13, atol=1e-16)
+    for averaged, mean in ((A, np.mean([a for a, _ in pairs], axis=0)),
+                           (B, np.mean([b for _, b in pairs], axis=0))):
+        # rounded to 1e-12 of the largest entry (gains.SIGNIFICANT_DIGITS: one key on every BLAS kernel)
+        assert np.allclose(averaged, mean, rtol=0.0, atol=0.5e-12 * np.abs(mean).max())
     S, _ = averaged_plant_matrices(load_scenario("paper-identical"))
     assert not np.allclose(A, S, rtol=1e-6, atol=0.0)
 
