@@ -1,4 +1,4 @@
-"""Scenario files (TOML): trajectory, noise, controller settings, timing, limits — validated
+"""Scenario files (TOML): trajectory, disturbances, controller settings, timing, limits — validated
 on load, every error a one-line ``ValueError`` naming the field and the allowed range.
 
 A scenario is a frozen dataclass tree; ``load_scenario`` accepts a shipped name
@@ -18,7 +18,7 @@ from controllers.mpc import Weight
 from robot import SlideParameters
 from robot.plant import INTEGRATORS
 from scenarios.definition.checks import check_finite_at_least, check_positive
-from scenarios.definition.disturbances import NoiseSettings
+from scenarios.definition.disturbances import STREAMS, Disturbances
 from scenarios.definition.tables import did_you_mean, from_table
 from scenarios.definition.trajectory import STrajectory
 
@@ -83,7 +83,7 @@ class TunedMPCEntry(MPCEntry):
     Defaults are TunedMPCSettings'."""
 
     Qy: float = MPCSettings.Qy
-    nominal_error_std: float = 0.0  # prediction-error std giving Qy; 0: from noise.measurement_std
+    nominal_error_std: float = 0.0  # prediction-error std giving Qy; 0: from disturbance.measurement.std
     forgetting: float = TunedMPCSettings.forgetting  # forgetting of the error covariance, (0, 1)
     q_y_min: float = TunedMPCSettings.q_y_min        # element bounds of Q_y (eq. 21)
     q_y_max: float = TunedMPCSettings.q_y_max
@@ -147,7 +147,7 @@ class Scenario:
     baseline: str = ""  # a scenario this one claims to improve on (e.g. paper-best vs paper-identical)
     timing: TimingSettings = TimingSettings()
     trajectory: STrajectory = STrajectory()
-    noise: NoiseSettings = NoiseSettings()
+    disturbance: Disturbances = Disturbances()
     robot: SlideParameters = SlideParameters()
     controllers: ControllerSettings = ControllerSettings()
     limits: Limits = Limits()
@@ -172,13 +172,24 @@ class Scenario:
                           ("trajectory", "shorten trajectory.motion or rest, or raise timing.Ts"))
             raise ValueError(f"{what}: the run would be {steps:.3g} control steps ({self.duration:g} s "
                              f"at Ts = {self.timing.Ts:g} s), allowed <= {MAX_STEPS:.0e} ({hint})")
-        for i, (start, end) in enumerate(self.noise.windows):
-            if end > self.duration + 1e-12:
-                raise ValueError(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
-                                 f"allowed within [0, {self.duration:g}] s")
-        if self.controllers.mpc_tuned.nominal_error_std == 0.0 and self.noise.measurement_std == 0.0:
+        for name in STREAMS:
+            stream = getattr(self.disturbance, name)
+            span, what = ((self.trajectory.duration, "each traversal") if stream.every_traversal
+                          else (self.duration, "the run"))
+            for i, (start, end) in enumerate(stream.windows):
+                if end > span + 1e-12:
+                    raise ValueError(f"disturbance.{name}.windows[{i}]: [{start:g}, {end:g}] ends "
+                                     f"after {what}, allowed within [0, {span:g}] s")
+        if (self.controllers.mpc_tuned.nominal_error_std == 0.0
+                and not self.disturbance.measurement.active):
             raise ValueError("controllers.mpc_tuned.nominal_error_std: must be > 0 when "
-                             "noise.measurement_std is 0 (nothing to derive it from)")
+                             "disturbance.measurement.std is 0 (nothing to derive it from)")
+        position_rows = self.disturbance.b_xw[:3].any()
+        if self.disturbance.process.active and position_rows and self.timing.substeps % 2:
+            raise ValueError(f"timing.physics_step = {self.timing.physics_step!r}: the process "
+                             f"disturbance's position rows are realised as a wrench pulse pair over "
+                             f"the two halves of Ts, which needs an even number of physics steps per "
+                             f"Ts, got {self.timing.substeps}")
         try:
             self.trajectory.check_reach(self.robot)
         except ValueError as error:

@@ -73,7 +73,9 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
             raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
         return value
     if dataclasses.is_dataclass(hint):
-        return from_table(hint, value, where)
+        # a polymorphic field (a disturbance stream) picks its class from the table itself
+        chooser = getattr(hint, "table_class", None)
+        return from_table(hint if chooser is None else chooser(value, where), value, where)
     raise TypeError(f"unsupported settings annotation {hint!r} at {where}")
 
 

@@ -1,5 +1,6 @@
 """Numbers of one run: tracking errors, torque effort and smoothness, overall and in the
-parts of the run the paper's claims speak about (segment changes, noise bursts)."""
+parts of the run the paper's claims speak about (segment changes, noise bursts), and the
+error split against the noise-free twin (:mod:`scenarios.evaluation.split`)."""
 
 from __future__ import annotations
 
@@ -8,10 +9,24 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from scenarios.definition.disturbances import in_windows
+from scenarios.evaluation.split import NO_SPLIT, ErrorSplit
 from scenarios.simulation.runlog import RunLog
 
 AXES = ("x", "y", "psi")
 TRANSITION_HALF_WIDTH_S = 0.25  # a segment change "region": +-0.25 s around its time mark
+OSCILLATION_HZ = 10.0           # torque "oscillation": its spectral content above this frequency
+
+
+@dataclass(frozen=True)
+class Transients:
+    """The tracking transient at segment changes: per change, the RMS position error within
+    +-0.25 s minus the steady lag (RMS error over the two adjacent segments outside every
+    change window and burst); changes whose window overlaps a burst are excluded."""
+
+    excess: float              # mean over the kept changes [m] (nan if none kept)
+    steady: float              # mean steady lag of the kept changes [m]
+    kept: int
+    excluded: int              # windows overlapping a burst
 
 
 @dataclass(frozen=True)
@@ -21,14 +36,19 @@ class RunMetrics:
     rms_error: dict[str, float]          # per axis, m / rad
     max_error: dict[str, float]          # per axis, m / rad
     rms_position_error: float            # sqrt(mean(ex^2 + ey^2)) [m]
+    max_position_error: float            # max hypot(ex, ey) [m]
     transition_rms_position_error: float  # the same within +-0.25 s of the segment marks [m]
+    transients: Transients
     rms_torque: float                    # over all four drives [N m]
     max_torque: float                    # [N m]
     rms_torque_rate: float               # RMS of (u_k - u_{k-1}) / Ts [N m / s]
     burst_rms_torque_rate: float         # inside the noise windows
     quiet_rms_torque_rate: float         # outside the noise windows
+    burst_oscillation: float             # RMS torque content above OSCILLATION_HZ in bursts [N m]
+    quiet_oscillation: float             # the same outside the bursts [N m]
     max_loop_violation: float            # [m]
     wall_s: float
+    split: ErrorSplit = NO_SPLIT         # lag and disturbance response (nan without the twin)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -38,18 +58,71 @@ def _rms(values: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(values)))) if values.size else float("nan")
 
 
-def transition_mask(log: RunLog) -> np.ndarray:
-    """Steps within TRANSITION_HALF_WIDTH_S of a segment change: a mark passed while the
-    reference moves (the start from rest and the final stop are not segment changes)."""
+def change_times(log: RunLog) -> list[float]:
+    """Segment changes: marks passed while the reference moves (not the start or the stop)."""
     if log.steps < 2:
-        return np.zeros(log.steps, dtype=bool)
+        return []
     speed = np.hypot(*np.gradient(log.reference[:, :2], log.t, axis=0).T)
-    moving = [m for m, _ in log.marks if np.interp(m, log.t, speed) > 1e-3 * speed.max()]
-    windows = [(m - TRANSITION_HALF_WIDTH_S, m + TRANSITION_HALF_WIDTH_S) for m in moving]
-    return in_windows(log.t, windows)
+    return [m for m, _ in log.marks if np.interp(m, log.t, speed) > 1e-3 * speed.max()]
 
 
-def run_metrics(log: RunLog) -> RunMetrics:
+def _change_windows(log: RunLog) -> list[tuple[float, float]]:
+    return [(m - TRANSITION_HALF_WIDTH_S, m + TRANSITION_HALF_WIDTH_S) for m in change_times(log)]
+
+
+def transition_mask(log: RunLog) -> np.ndarray:
+    """Steps within TRANSITION_HALF_WIDTH_S of a segment change."""
+    return in_windows(log.t, _change_windows(log)) if log.steps >= 2 else np.zeros(log.steps, bool)
+
+
+def transients(log: RunLog, position_error: np.ndarray) -> Transients:
+    """The transient at each segment change minus the steady lag of its two segments."""
+    marks = [m for m, _ in log.marks]
+    windows = _change_windows(log)
+    any_change = in_windows(log.t, windows)
+    burst = in_windows(log.t, log.noise_windows)
+    excess, steady, excluded = [], [], 0
+    for start, end in windows:
+        if any(a < end and start < b for a, b in log.noise_windows):
+            excluded += 1
+            continue
+        change = 0.5 * (start + end)
+        before = max((m for m in marks if m < change - 1e-9), default=log.t[0])
+        after = min((m for m in marks if m > change + 1e-9), default=log.t[-1])
+        segments = (log.t >= before) & (log.t < after) & ~any_change & ~burst
+        if not segments.any():
+            excluded += 1
+            continue
+        level = _rms(position_error[segments])
+        excess.append(_rms(position_error[in_windows(log.t, [(start, end)])]) - level)
+        steady.append(level)
+    mean = (lambda v: float(np.mean(v)) if v else float("nan"))
+    return Transients(mean(excess), mean(steady), len(excess), excluded)
+
+
+def oscillation(u: np.ndarray, mask: np.ndarray, Ts: float) -> float:
+    """RMS torque content above OSCILLATION_HZ within the masked runs of steps [N m]: each
+    contiguous run's torques, linear trend removed, through an FFT; the power above the
+    frequency, pooled over runs and drives (Parseval)."""
+    power, count = 0.0, 0
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(int), [0]))))
+    for start, stop in zip(edges[::2], edges[1::2]):
+        segment = u[start:stop]
+        n = segment.shape[0]
+        if n < 8:
+            continue
+        k = np.arange(n)
+        trend = np.polynomial.polynomial.polyfit(k, segment, 1)
+        detrended = segment - (trend[0] + np.outer(k, trend[1]))
+        spectrum = np.fft.rfft(detrended, axis=0)
+        high = np.fft.rfftfreq(n, Ts) > OSCILLATION_HZ
+        weight = np.where((np.arange(spectrum.shape[0]) == 0) | (2 * np.arange(spectrum.shape[0]) == n), 1.0, 2.0)
+        power += float(np.sum(weight[high, None] * np.abs(spectrum[high]) ** 2)) / n
+        count += n * segment.shape[1]
+    return float(np.sqrt(power / count)) if count else float("nan")
+
+
+def run_metrics(log: RunLog, split: ErrorSplit = NO_SPLIT) -> RunMetrics:
     error = log.error
     position_error = np.hypot(error[:, 0], error[:, 1])
     rate = np.diff(log.u, axis=0, prepend=log.u[:1]) / log.Ts
@@ -60,12 +133,17 @@ def run_metrics(log: RunLog) -> RunMetrics:
         rms_error={axis: _rms(error[:, i]) for i, axis in enumerate(AXES)},
         max_error={axis: float(np.max(np.abs(error[:, i]), initial=0.0)) for i, axis in enumerate(AXES)},
         rms_position_error=_rms(position_error),
+        max_position_error=float(np.max(position_error, initial=0.0)),
         transition_rms_position_error=_rms(position_error[transition_mask(log)]),
+        transients=transients(log, position_error),
         rms_torque=_rms(log.u),
         max_torque=float(np.max(np.abs(log.u), initial=0.0)),
         rms_torque_rate=_rms(rate),
         burst_rms_torque_rate=_rms(rate[burst]),
         quiet_rms_torque_rate=_rms(rate[~burst]),
+        burst_oscillation=oscillation(log.u, burst, log.Ts),
+        quiet_oscillation=oscillation(log.u, ~burst, log.Ts),
         max_loop_violation=float(np.max(log.loop_violation, initial=0.0)),
         wall_s=log.wall_s,
+        split=split,
     )

@@ -49,7 +49,7 @@ def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog]) -> 
     axes[3].legend(ncol=4, fontsize=7, loc="upper left")
     first = next(iter(logs.values()))
     for ax in axes:
-        for start, end in scenario.noise.windows:
+        for start, end in first.noise_windows:
             ax.axvspan(start, end, color="0.85", zorder=0)
         for mark, _ in first.marks:
             ax.axvline(mark, color="0.5", lw=0.5, ls=":")

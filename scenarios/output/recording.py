@@ -10,7 +10,8 @@ hierarchy (paths written without the leading ``/``):
 ``pose/actual/{x,y,psi}``      Scalars, true platform pose y_k
 ``error/{x,y,psi}``            Scalars, tracking error y_k - r_k
 ``torque/{u1,u2,u3,u4}``       Scalars, drive torques [N m]
-``noise/std``                  Scalars, standard deviation of the active noise
+``disturbance/<stream>``       Scalars (N, channels), each active stream in its own units
+``disturbance/process_wrench`` Scalars (N, 6), the wrench pulse pair realising B_xw w [N, N m]
 ``loop/violation``             Scalars, loop-closure violation [m]
 ``extras/<name>``              Scalars, one entity per ``log.extras`` entry (e.g. ``q_y``)
 ``robot/platform/actual``      Points2D, platform centre per step
@@ -57,7 +58,6 @@ SCALAR_SERIES: tuple[str, ...] = (
     *(f"pose/actual/{a}" for a in AXES),
     *(f"error/{a}" for a in AXES),
     *(f"torque/{u}" for u in DRIVES),
-    "noise/std",
     "loop/violation",
 )
 EXTRAS = "extras"
@@ -68,6 +68,8 @@ PLATFORM_OUTLINE = "robot/platform/outline"
 CHAINS = "robot/chains"
 REFERENCE_PATH = "robot/reference_path"
 TRAVELLED_PATH = "robot/travelled_path"
+DISTURBANCE = "disturbance"
+PROCESS_WRENCH = "disturbance/process_wrench"
 MARKS = "events/marks"
 NOISE_WINDOWS = "events/noise_windows"
 
@@ -88,13 +90,32 @@ def extras_path(name: str) -> str:
     return f"{EXTRAS}/{name}"
 
 
+def disturbance_path(stream: str) -> str:
+    """Entity of the disturbance stream ``stream`` (its samples in its own units)."""
+    return f"{DISTURBANCE}/{stream}"
+
+
+PULSE_LABELS = tuple(f"{c} {half} [{u}]" for half in ("1st half", "2nd half")
+                     for c, u in (("Fx", "N"), ("Fy", "N"), ("Mz", "N m")))
+
+
+def _disturbance_series(log: RunLog) -> dict[str, tuple[np.ndarray, tuple[str, ...]]]:
+    """Entity -> (values, legend labels with units) of every recorded disturbance series."""
+    series = {disturbance_path(name): (values, log.disturbance_labels.get(name, ()))
+              for name, values in log.disturbances.items()}
+    if "process" in log.disturbances and log.process_wrench is not None:
+        series[PROCESS_WRENCH] = (log.process_wrench.reshape(log.steps, 6), PULSE_LABELS)
+    return series
+
+
 def expected_rows(log: RunLog, *, with_links: bool, with_reference_path: bool) -> dict[str, int]:
     """Every entity :func:`write_recording` writes for ``log``, with its number of temporal rows."""
     rows = {META: 0, ROBOT: 0}
     if with_reference_path:
         rows[REFERENCE_PATH] = 0
     if log.steps:
-        per_step = [*SCALAR_SERIES, *map(extras_path, log.extras), PLATFORM_ACTUAL, PLATFORM_REFERENCE]
+        per_step = [*SCALAR_SERIES, *map(extras_path, log.extras), *_disturbance_series(log),
+                    PLATFORM_ACTUAL, PLATFORM_REFERENCE]
         if with_links:
             per_step += [CHAINS, PLATFORM_OUTLINE]
         rows |= dict.fromkeys(per_step, log.steps) | {TRAVELLED_PATH: 0}
@@ -110,12 +131,15 @@ def _check(log: RunLog, link_points: np.ndarray | None, reference_path: np.ndarr
     n = log.steps
     shapes = {
         "t": (log.t, (n,)), "reference": (log.reference, (n, 3)), "y": (log.y, (n, 3)),
-        "u": (log.u, (n, 4)), "noise_std": (log.noise_std, (n,)),
+        "u": (log.u, (n, 4)),
         "loop_violation": (log.loop_violation, (n,)),
     }
     for name, (array, shape) in shapes.items():
         if np.shape(array) != shape:
             raise ValueError(f"RunLog.{name} has shape {np.shape(array)}, expected {shape} (steps={n})")
+    for name, array in log.disturbances.items():
+        if np.ndim(array) != 2 or np.shape(array)[0] != n:
+            raise ValueError(f"RunLog.disturbances[{name!r}] has shape {np.shape(array)}, expected ({n}, k)")
     for name, array in log.extras.items():
         if np.ndim(array) not in (1, 2) or np.shape(array)[0] != n:
             raise ValueError(f"RunLog.extras[{name!r}] has shape {np.shape(array)}, expected ({n},) or ({n}, k)")
@@ -141,7 +165,7 @@ def blueprint(with_extras: bool, bounds: rrb.VisualBounds2D | None = None) -> rr
     fig3 = rrb.Vertical(
         *(rrb.TimeSeriesView(name=f"error {a}", origin=f"/error/{a}") for a in AXES),
         rrb.TimeSeriesView(name="torques u1-u4 [N m]", origin="/torque"),
-        rrb.TimeSeriesView(name="noise std", origin="/noise"),
+        rrb.TimeSeriesView(name="disturbances (own units)", origin=f"/{DISTURBANCE}"),
         name="Fig. 3",
     )
     diagnostics = rrb.Vertical(
@@ -169,9 +193,11 @@ def _metadata(log: RunLog) -> str:
     return "# Run\n\n| field | value |\n| --- | --- |\n" + "".join(f"| {k} | {v} |\n" for k, v in rows.items())
 
 
-def _send_scalars(rec: rr.RecordingStream, path: str, index: list[rr.TimeColumn], values: np.ndarray) -> None:
+def _send_scalars(rec: rr.RecordingStream, path: str, index: list[rr.TimeColumn], values: np.ndarray,
+                  labels: tuple[str, ...] = ()) -> None:
     """One scalar series (N,) or (N, k): the column, and its legend names as static data."""
-    names = [path] if values.ndim == 1 else [f"{path}[{i}]" for i in range(values.shape[1])]
+    names = ([path] if values.ndim == 1 else list(labels) if labels
+             else [f"{path}[{i}]" for i in range(values.shape[1])])
     rec.log(path, rr.SeriesLines(names=names), static=True)
     rec.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=values))
 
@@ -226,11 +252,13 @@ def write_recording(
             rec.log(REFERENCE_PATH, rr.LineStrips2D([reference_path], colors=[160, 160, 160], radii=_THIN), static=True)
         if log.steps:
             index = [rr.TimeColumn(TIME, duration=log.t), rr.TimeColumn(STEP, sequence=np.arange(log.steps))]
-            stacked = np.column_stack([log.reference, log.y, log.error, log.u, log.noise_std, log.loop_violation])
+            stacked = np.column_stack([log.reference, log.y, log.error, log.u, log.loop_violation])
             for series, values in zip(SCALAR_SERIES, stacked.T, strict=True):
                 _send_scalars(rec, series, index, values)
             for name, values in log.extras.items():
                 _send_scalars(rec, extras_path(name), index, np.asarray(values, dtype=np.float64))
+            for entity, (values, labels) in _disturbance_series(log).items():
+                _send_scalars(rec, entity, index, np.asarray(values, dtype=np.float64), labels)
             _send_robot(rec, log, index, link_points)
         _send_events(rec, MARKS, [t for t, _ in log.marks], [label for _, label in log.marks], "INFO", log.Ts)
         _send_events(

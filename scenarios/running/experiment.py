@@ -21,6 +21,8 @@ from scenarios.simulation.build import build_controller, check_controller_name
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.simulation.loop import simulate
 from scenarios.evaluation.metrics import run_metrics
+from scenarios.evaluation.split import NO_SPLIT, error_split
+from scenarios.simulation.twin import noise_free_twin
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.output.recording import write_recording
 from scenarios.definition.reference import scenario_reference
@@ -77,9 +79,12 @@ def _sigint_deferred() -> Iterator[list[int]]:
         signal.signal(signal.SIGINT, previous)
 
 
-def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) -> RunOutcome:
+def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None,
+            twin: bool = True) -> RunOutcome:
     """Simulate ``controller`` on ``scenario`` with ``seed``; record to ``out`` if given (its
-    folder is created; ValueError before any work if it cannot be written)."""
+    folder is created; ValueError before any work if it cannot be written). With ``twin``
+    (and some disturbance on) the metrics carry the error split against the noise-free twin
+    (cached per scenario and controller, :mod:`scenarios.simulation.twin`)."""
     check_controller_name(controller)
     if out is not None:
         folder = Path(out).parent
@@ -98,7 +103,12 @@ def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None) ->
         with _sigint_deferred() as pending:
             write_recording(out, log, _link_points(slide, log.y), reference.path)
         recording = str(out)
-    outcome = RunOutcome(controller=controller, metrics=run_metrics(log), recording=recording, log=log)
+    split = NO_SPLIT
+    if twin and scenario.disturbance.active() and log.status != "interrupted":
+        entry = scenario.controllers.entry(controller)
+        split = error_split(log, noise_free_twin(scenario, controller), entry.Qy, entry.Qu)
+    outcome = RunOutcome(controller=controller, metrics=run_metrics(log, split), recording=recording,
+                         log=log)
     if pending and log.status != "interrupted":
         raise InterruptedAfterRun(outcome)
     return outcome
@@ -109,7 +119,8 @@ def recording_path(folder: Path | None, scenario: Scenario, controller: str, see
 
 
 def compare(scenario: Scenario, seed: int, folder: Path | None,
-            controllers: tuple[str, ...] = CONTROLLERS, progress=None) -> dict[str, RunOutcome]:
+            controllers: tuple[str, ...] = CONTROLLERS, progress=None,
+            twin: bool = True) -> dict[str, RunOutcome]:
     """All controllers on the same scenario and seed (hence the same noise), one after another.
 
     Stops after the first interrupted run; ``progress(name, outcome)`` is called after each
@@ -118,7 +129,7 @@ def compare(scenario: Scenario, seed: int, folder: Path | None,
     outcomes: dict[str, RunOutcome] = {}
     for name in controllers:
         try:
-            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed))
+            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed), twin)
         except InterruptedAfterRun as stop:
             if progress is not None:
                 progress(name, stop.outcome)

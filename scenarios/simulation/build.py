@@ -3,6 +3,8 @@ Pinocchio model every step) and the static h2, hinf, anisotropic gains."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from controllers import MPC, Controller, StaticFeedback, TunedMPC, measurement_noise_error_std
 from robot import MovingSlide
 from scenarios.definition.settings import CONTROLLERS, Scenario
@@ -17,6 +19,18 @@ def check_controller_name(name: str) -> str:
     return name
 
 
+def nominal_error_std(scenario: Scenario) -> float:
+    """The tuned MPC's nominal prediction-error std from the measurement noise (ERRATA 11):
+    one std for every channel as measurement_noise_error_std; per channel, the RMS over the
+    three outputs of sqrt(sigma_i^2 + sum_j (C A)_ij^2 sigma_j^2) (e_k = C n_k - C A n_{k-1})."""
+    A, _ = averaged_plant_matrices(scenario)
+    std = scenario.disturbance.measurement.std
+    if isinstance(std, float):
+        return measurement_noise_error_std(std, A)
+    sigma = np.asarray(std)
+    return float(np.sqrt(np.mean(sigma[:3] ** 2 + (A[:3] ** 2) @ sigma ** 2)))
+
+
 def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Controller:
     check_controller_name(name)
     Ts = scenario.timing.Ts
@@ -29,8 +43,7 @@ def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Contr
         nominal = entries.mpc_tuned.nominal_error_std
         if nominal == 0.0:
             # ERRATA 11: the nominal measurement noise gives the identical-settings weight
-            A, _ = averaged_plant_matrices(scenario)
-            nominal = measurement_noise_error_std(scenario.noise.measurement_std, A)
+            nominal = nominal_error_std(scenario)
         return TunedMPC(entries.mpc_tuned.tuned_settings(Ts, nominal), linearise, name=name)
     result = scenario_gains(scenario, name)
     return StaticFeedback(name, result.Kx, result.Kr)

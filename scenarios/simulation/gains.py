@@ -23,7 +23,7 @@ from scenarios.definition.settings import Scenario, StaticEntry
 from scenarios.definition.reference import scenario_reference
 from synthesis.plant import GeneralisedPlant
 from synthesis.statefbk import SynthesisResult, closed_loop, design
-from synthesis.sysnorm import h2_norm
+from synthesis.sysnorm import StateSpace, h2_norm
 
 CACHE_VERSION = 1
 
@@ -42,13 +42,15 @@ def averaged_plant_matrices(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]
 
 
 def model_plant(scenario: Scenario, qy: float, qu: float) -> GeneralisedPlant:
-    """The generalised plant (eqs. 1-3, 13) of the averaged model, B_xw = I, C = [I 0] (eq. 41)."""
+    """The generalised plant (eqs. 1-3, 13) of the averaged model, the scenario's B_xw (default
+    I, eq. 41), C = [I 0]."""
     A, B = averaged_plant_matrices(scenario)
-    return GeneralisedPlant(A=A, B=B, B_xw=np.eye(6), C=np.eye(3, 6), Qy=qy, Qu=qu,
-                            Ts=scenario.timing.Ts)
+    return GeneralisedPlant(A=A, B=B, B_xw=scenario.disturbance.b_xw, C=np.eye(3, 6), Qy=qy,
+                            Qu=qu, Ts=scenario.timing.Ts)
 
 
-def _cache_dir() -> Path | None:
+def cache_dir() -> Path | None:
+    """The cache folder (MOVING_SLIDE_CACHE, default ~/.cache/moving-slide), None when off."""
     setting = os.environ.get("MOVING_SLIDE_CACHE", "")
     if setting.lower() == "off":
         return None
@@ -88,7 +90,7 @@ def _load(path: Path, plant: GeneralisedPlant, method: str, a: float) -> Synthes
 
 def cached_design(plant: GeneralisedPlant, method: str, a: float) -> SynthesisResult:
     """``synthesis.statefbk.design`` through the disk cache."""
-    directory = _cache_dir()
+    directory = cache_dir()
     path = directory / f"{method}-{_key(method, a, plant)}.json" if directory else None
     if path is not None and path.is_file():
         result = _load(path, plant, method, a)
@@ -110,3 +112,9 @@ def scenario_gains(scenario: Scenario, method: str) -> SynthesisResult:
     """The gain of ``method`` ('h2', 'hinf', 'anisotropic') with the scenario's settings."""
     entry: StaticEntry = scenario.controllers.entry(method)
     return cached_design(model_plant(scenario, entry.Qy, entry.Qu), method, entry.a)
+
+
+def design_loop(scenario: Scenario, method: str) -> StateSpace:
+    """T_zw (eq. 7) of the static design ``method`` with the scenario's weights for it."""
+    entry: StaticEntry = scenario.controllers.entry(method)
+    return closed_loop(model_plant(scenario, entry.Qy, entry.Qu), scenario_gains(scenario, method).Kx)

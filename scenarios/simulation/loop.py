@@ -1,7 +1,8 @@
-"""The stepping loop: each Ts, read MuJoCo's state, add the scenario's noise, call the
-controller, hold its torques over the physics substeps.
+"""The stepping loop: each Ts, read MuJoCo's state, add the measurement noise, call the
+controller, hold its torques over the physics substeps with the process disturbance (eq. 1,
+as a wrench pulse pair, :mod:`scenarios.simulation.process`) and the platform wrench.
 
-``simulate`` is a pure function of (scenario, controller, seed): the noise is drawn up front
+``simulate`` is a pure function of (scenario, controller, seed): the disturbances are drawn up front
 from the seed, the plant is built fresh, and nothing global is touched. It never raises for
 a run that goes wrong: a divergence (non-finite state or torque, tracking error beyond the
 scenario's limits, a pose near a singularity) or a Ctrl-C ends the run early and the
@@ -18,7 +19,9 @@ import numpy as np
 from controllers import Controller
 from robot import MovingSlide, MujocoPlant
 from scenarios.definition.settings import Scenario
-from scenarios.definition.disturbances import draw_noise
+from scenarios.definition.disturbances import STREAMS, draw_disturbances
+from scenarios.simulation.gains import design_loop
+from scenarios.simulation.process import WrenchRealisation
 from scenarios.simulation.runlog import RunLog
 from scenarios.definition.trajectory import ReferenceSamples
 
@@ -74,8 +77,16 @@ def simulate(
     Ts = scenario.timing.Ts
     t = reference.t
     steps = t.size
-    noise = draw_noise(scenario.noise, t, seed)
-    plant = MujocoPlant(slide, control_period=Ts, timestep=scenario.timing.physics_step,
+    disturbance = scenario.disturbance
+    period = scenario.trajectory.duration + Ts  # one traversal (scenario_reference)
+    drawn = draw_disturbances(disturbance, t, seed, period,
+                              lambda design: design_loop(scenario, design), Ts).samples
+    measurement, process, wrench = (drawn[name] for name in STREAMS)
+    realisation = (WrenchRealisation(slide, disturbance.b_xw, Ts) if disturbance.process.active
+                   else None)
+    # with a process disturbance the plant steps in halves of Ts (the wrench pulse pair)
+    plant = MujocoPlant(slide, control_period=Ts if realisation is None else Ts / 2,
+                        timestep=scenario.timing.physics_step,
                         integrator=scenario.timing.integrator)
     plant.reset(reference.y[0], reference.yd[0])
     controller.reset()
@@ -87,6 +98,7 @@ def simulate(
     measured = np.full((steps, 6), np.nan)
     u_log = np.full((steps, 4), np.nan)
     violation = np.full(steps, np.nan)
+    pulses = np.zeros((steps, 2, 3))
     extras: dict[str, list[float]] = {}
     status = "completed"
     k = 0
@@ -95,7 +107,7 @@ def simulate(
         for k in range(steps):
             y, yd = plant.state()
             x = np.concatenate((y, yd))
-            x_meas = x + noise.measurement[k]
+            x_meas = x + measurement[k]
             r = windows[k:k + horizon + 1]
             u = controller.step(x_meas, r)
             y_log[k], yd_log[k], measured[k], u_log[k] = y, yd, x_meas, u
@@ -107,7 +119,12 @@ def simulate(
             if why:
                 status = f"diverged at t = {t[k]:.2f} s: {why}"
                 break
-            plant.step(u, platform_wrench=noise.process[k])
+            if realisation is None:
+                plant.step(u, platform_wrench=wrench[k])
+            else:
+                pulses[k] = realisation.wrenches(y, yd, process[k])
+                plant.step(u, platform_wrench=pulses[k, 0] + wrench[k])
+                plant.step(u, platform_wrench=pulses[k, 1] + wrench[k])
             violation[k] = plant.loop_violation()
         else:
             k = steps
@@ -132,10 +149,14 @@ def simulate(
         yd=yd_log[:done],
         measured=measured[:done],
         u=u_log[:done],
-        noise_std=(noise.level * max(scenario.noise.measurement_std, scenario.noise.process_std))[:done],
+        disturbances={name: drawn[name][:done] for name in disturbance.active()},
+        disturbance_labels={name: tuple(f"{c} [{u}]" if u else c for c, u in
+                                        zip(disturbance.channels(name), disturbance.units(name)))
+                            for name in disturbance.active()},
+        process_wrench=pulses[:done],
         loop_violation=violation[:done],
         marks=reference.marks,
-        noise_windows=scenario.noise.windows,
+        noise_windows=disturbance.bursts(float(t[-1]) + Ts, period),
         status=status,
         wall_s=wall,
         extras={key: np.asarray(values[:done]) for key, values in extras.items()},

@@ -24,10 +24,12 @@ class RunLog:
     yd: np.ndarray                # (N, 3) true platform velocity at t_k
     measured: np.ndarray          # (N, 6) state the controller saw (true state + measurement noise)
     u: np.ndarray                 # (N, 4) drive torques held over [t_k, t_k + Ts) [N m]
-    noise_std: np.ndarray         # (N,) standard deviation of the noise active at step k
     loop_violation: np.ndarray    # (N,) loop-closure violation after the step [m]
+    disturbances: dict[str, np.ndarray] = field(default_factory=dict)  # active stream -> (N, channels), own units
+    disturbance_labels: dict[str, tuple[str, ...]] = field(default_factory=dict)  # "x [m]" per channel
+    process_wrench: np.ndarray | None = None  # (N, 2, 3) wrench pulse pair realising B_xw w_k [N, N m]
     marks: tuple[tuple[float, str], ...] = ()          # segment changes (time, label)
-    noise_windows: tuple[tuple[float, float], ...] = ()  # (start, end) of amplified noise [s]
+    noise_windows: tuple[tuple[float, float], ...] = ()  # (start, end) of amplified disturbance [s]
     status: str = "completed"     # "completed", "diverged: <why>" or "interrupted"
     wall_s: float = 0.0           # wall time of the stepping loop
     extras: dict[str, np.ndarray] = field(default_factory=dict)  # controller-specific series, e.g. tuned q_y

@@ -1,0 +1,10 @@
+"""Stochastic disturbances of a run (ERRATA 8): one interface (:class:`StreamSettings`), kinds
+by name (:mod:`.registry`), the scenario's streams and their seeded samples (:mod:`.plan`)."""
+
+from scenarios.definition.disturbances.plan import (PAPER_WINDOWS, STREAMS, DisturbanceSamples,
+                                                     Disturbances, draw_disturbances)
+from scenarios.definition.disturbances.registry import KINDS
+from scenarios.definition.disturbances.streams import StreamSettings, in_windows
+
+__all__ = ["KINDS", "PAPER_WINDOWS", "STREAMS", "DisturbanceSamples", "Disturbances",
+           "StreamSettings", "draw_disturbances", "in_windows"]

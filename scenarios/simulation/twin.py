@@ -1,0 +1,97 @@
+"""The noise-free twin of a run: the same scenario and controller with every disturbance off.
+
+Its error is the deterministic part of the run's error (the lag behind the moving
+reference); the run minus its twin is the disturbance response (the error split of
+:mod:`scenarios.evaluation.split`). A twin depends on neither the seed nor the disturbances,
+so it is computed once per (scenario, controller): kept in memory for the process and on disk
+under the cache folder (``<cache>/twins/``, like the gains), keyed by a hash of the resolved
+scenario with its disturbances off. The tuned MPC's nominal prediction-error std, derived
+from the measurement noise when not set, is resolved before the noise is switched off.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from robot import MovingSlide
+from scenarios.definition.reference import scenario_reference
+from scenarios.definition.settings import Scenario
+from scenarios.simulation.build import build_controller, nominal_error_std
+from scenarios.simulation.gains import cache_dir
+from scenarios.simulation.loop import simulate
+
+TWIN_VERSION = 1
+_MEMORY: dict[str, Twin] = {}
+_MEMORY_SIZE = 32
+
+
+@dataclass(frozen=True)
+class Twin:
+    """What the split needs of the noise-free run: its steps' pose, velocity and torques."""
+
+    y: np.ndarray    # (N, 3)
+    yd: np.ndarray   # (N, 3)
+    u: np.ndarray    # (N, 4)
+    status: str
+
+
+def twin_scenario(scenario: Scenario) -> Scenario:
+    """The scenario with every disturbance off (and the tuned MPC's nominal std resolved)."""
+    tuned = scenario.controllers.mpc_tuned
+    if tuned.nominal_error_std == 0.0:
+        tuned = dataclasses.replace(tuned, nominal_error_std=nominal_error_std(scenario))
+    controllers = dataclasses.replace(scenario.controllers, mpc_tuned=tuned)
+    return dataclasses.replace(scenario, name="twin", description="", seed=0, baseline="",
+                               disturbance=scenario.disturbance.off(), controllers=controllers)
+
+
+def twin_key(scenario: Scenario, controller: str) -> str:
+    """Hash of the resolved, disturbance-free scenario and the controller's name."""
+    text = f"v{TWIN_VERSION}:{controller}:{twin_scenario(scenario)!r}"
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def _load(path) -> Twin | None:
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            twin = Twin(y=data["y"], yd=data["yd"], u=data["u"], status=str(data["status"]))
+        n = twin.y.shape[0]
+        if twin.yd.shape != (n, 3) or twin.u.shape != (n, 4) or twin.y.shape != (n, 3):
+            return None
+        return twin
+    except (OSError, ValueError, KeyError):
+        return None  # missing or unreadable: simulate again
+
+
+def noise_free_twin(scenario: Scenario, controller: str) -> Twin:
+    """The twin of (scenario, controller), from memory, the disk cache or a fresh run."""
+    key = twin_key(scenario, controller)
+    if key in _MEMORY:
+        return _MEMORY[key]
+    folder = cache_dir()
+    path = folder / "twins" / f"{controller}-{key}.npz" if folder else None
+    twin = _load(path) if path is not None and path.is_file() else None
+    if twin is None:
+        quiet = twin_scenario(scenario)
+        slide = MovingSlide(quiet.robot)
+        log = simulate(quiet, build_controller(controller, quiet, slide), 0, slide,
+                       scenario_reference(quiet))
+        twin = Twin(y=log.y, yd=log.yd, u=log.u, status=log.status)
+        if path is not None and log.status != "interrupted":
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                temporary = path.with_name(f".{path.stem}.{os.getpid()}.npz")
+                np.savez(temporary, y=twin.y, yd=twin.yd, u=twin.u, status=np.array(twin.status))
+                temporary.replace(path)   # atomic: parallel runs never read a half-written file
+            except OSError:
+                pass  # a read-only cache only costs time
+    if twin.status != "interrupted":
+        if len(_MEMORY) >= _MEMORY_SIZE:
+            _MEMORY.pop(next(iter(_MEMORY)))
+        _MEMORY[key] = twin
+    return twin
