@@ -31,10 +31,12 @@ def synthetic_run(steps: int = 900, seed: int = 0, status: str = "completed") ->
     reference = np.column_stack([0.1 * np.sin(t), 0.05 * np.sin(2 * t), 0.01 * t])
     y = reference + 1e-4 * rng.standard_normal((steps, 3))
     noise_std = np.where(np.any([(t >= a) & (t < b) for a, b in NOISE_WINDOWS], axis=0), 5e-4, 5e-5)
+    measurement = noise_std[:, None] * rng.standard_normal((steps, 6))
     log = RunLog(
         scenario="synthetic", controller="mpc", seed=seed, Ts=TS, t=t, reference=reference, y=y,
         yd=rng.standard_normal((steps, 3)), measured=rng.standard_normal((steps, 6)),
-        u=rng.standard_normal((steps, 4)), noise_std=noise_std, loop_violation=1e-9 * rng.random(steps),
+        u=rng.standard_normal((steps, 4)), loop_violation=1e-9 * rng.random(steps),
+        disturbances={"measurement": measurement},
         marks=MARKS, noise_windows=NOISE_WINDOWS, status=status, wall_s=1.0,
         extras={"q_y": 0.05 + 0.01 * rng.random(steps)},
     )

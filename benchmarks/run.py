@@ -59,7 +59,6 @@ from scenarios.definition.settings import CONTROLLERS, Scenario, load_scenario  
 from scenarios.running.experiment import run_one                       # noqa: E402
 from scenarios.simulation.gains import model_plant                        # noqa: E402
 from scenarios.simulation.loop import padded_reference, simulate          # noqa: E402
-from scenarios.definition.disturbances import draw_noise                         # noqa: E402
 from scenarios.definition.reference import scenario_reference             # noqa: E402
 from scenarios.simulation.runlog import RunLog                            # noqa: E402
 from synthesis import statefbk                                 # noqa: E402
@@ -134,13 +133,13 @@ def machine() -> dict[str, object]:
 
 # ---------------------------------------------------------------------------- closed loop
 class PhysicsFloor:
-    """MuJoCo alone replaying ``log``'s torques (and the scenario's process wrench): the same
+    """MuJoCo alone replaying ``log``'s torques (and its platform wrench stream): the same
     integrator, substeps and trajectory as the closed loop, no controller."""
 
     def __init__(self, scenario: Scenario, slide: MovingSlide, log: RunLog) -> None:
         timing = scenario.timing
         self.log = log
-        self.wrench = draw_noise(scenario.noise, log.t, log.seed).process
+        self.wrench = log.disturbances.get("wrench", np.zeros((log.steps, 3)))
         self.plant = MujocoPlant(slide, control_period=timing.Ts, timestep=timing.physics_step,
                                  integrator=timing.integrator)
         self.poses = np.empty_like(log.y)

@@ -90,7 +90,9 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
             raise ValueError(
                 f"{where}.{key}: unknown key{did_you_mean(key, names)}; allowed: {', '.join(names)}"
             )
-    values = {key: coerce(value, hints[key], f"{where}.{key}") for key, value in table.items()}
+    defaults = {f.name: f.default for f in dataclasses.fields(cls)}
+    values = {key: coerce(_over_default(value, defaults[key]), hints[key], f"{where}.{key}")
+              for key, value in table.items()}
     try:
         built = cls(**values)
     except ValueError as error:
@@ -100,6 +102,18 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
         if not _finite(value):
             raise ValueError(f"{where}.{key}: must be finite, got {table[key]!r}")
     return built
+
+
+def _over_default(value: Any, default: Any) -> Any:
+    """A sub-table fills in from the field's default instance (when it is of the kind the
+    table names): ``[disturbance.measurement] windows = ...`` keeps the default std."""
+    if not (isinstance(value, Mapping) and dataclasses.is_dataclass(default)):
+        return value
+    if value.get("kind", getattr(default, "kind", None)) != getattr(default, "kind", None):
+        return value
+    base = {f.name: getattr(default, f.name) for f in dataclasses.fields(default)
+            if f.init and not dataclasses.is_dataclass(getattr(default, f.name))}
+    return {**base, **value}
 
 
 def _finite(value: Any) -> bool:

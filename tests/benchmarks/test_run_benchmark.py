@@ -22,7 +22,7 @@ seed = 1
 rest = 0.2
 motion = 2.0
 ramp = 0.5
-[noise]
+[disturbance.measurement]
 windows = [[0.5, 1.0]]
 """
 

@@ -22,7 +22,7 @@ from controllers import MPCSettings
 from robot import SlideParameters
 from scenarios.definition.settings import Scenario, StaticEntry, TimingSettings, TunedMPCEntry, load_scenario
 from scenarios.running.experiment import run_one
-from scenarios.definition.disturbances import NoiseSettings
+from scenarios.definition.disturbances.white import WhiteStream
 from scenarios.definition.tables import from_table
 from scenarios.definition.trajectory import STrajectory
 from synthesis.plant import paper_plant
@@ -54,7 +54,7 @@ def test_cli_prints_one_line_naming_field_value_and_range(case: BadInput, tmp_pa
 def test_console_script_in_real_processes(tmp_path: Path) -> None:
     """The installed script, three bad inputs at once: exit 2, one line, no traceback."""
     broken = tmp_path / "broken.toml"
-    broken.write_text("[noise]\nmeasurement_std = nan\n")
+    broken.write_text("[disturbance.measurement]\nstd = nan\n")
     near = tmp_path / "near.toml"
     near.write_text(NEAR_SINGULAR)
     argvs = {
@@ -73,7 +73,7 @@ def test_console_script_in_real_processes(tmp_path: Path) -> None:
     assert lines["synth-a-nan"] == [
         "moving-slide: error: a: mean anisotropy level must be finite and >= 0, got nan"]
     assert lines["toml-nan"] == [
-        f"moving-slide: error: {broken}: noise: measurement_std: must be a finite number >= 0, got nan"]
+        f"moving-slide: error: {broken}: disturbance.measurement: std: must be a finite number >= 0, got nan"]
     assert lines["near-singular"] == [
         f"moving-slide: error: {near}: trajectory: S trajectory segment 'line 1' passes "
         "[-0.048  -0.1229] with singularity margin 0.142, allowed >= 0.2"]
@@ -97,9 +97,9 @@ API_CASES: list[tuple[str, Callable[[Path], object], type[Exception], tuple[str,
      ("unknown scenario 'paper-identicl'", "did you mean 'paper-identical'")),
     ("timing-not-multiple", lambda tmp: TimingSettings(Ts=0.0025, physics_step=0.001), ValueError,
      ("Ts = 0.0025", "whole multiple", "2.5 physics steps")),
-    ("noise-nan-direct", lambda tmp: NoiseSettings(measurement_std=math.nan), ValueError,
-     ("measurement_std", "finite number >= 0", "got nan")),
-    ("noise-window-inverted", lambda tmp: NoiseSettings(windows=((3.0, 2.0),)), ValueError,
+    ("noise-nan-direct", lambda tmp: WhiteStream(std=math.nan), ValueError,
+     ("std", "finite number >= 0", "got nan")),
+    ("noise-window-inverted", lambda tmp: WhiteStream(windows=((3.0, 2.0),)), ValueError,
      ("windows[0]", "0 <= start < end", "[3.0, 2.0]")),
     ("static-a-inf", lambda tmp: StaticEntry(a=math.inf), ValueError, ("a:", "finite number >= 0", "inf")),
     ("tuned-bounds", lambda tmp: TunedMPCEntry(q_y_min=0.2, q_y_max=0.1), ValueError,

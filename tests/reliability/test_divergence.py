@@ -49,13 +49,13 @@ class Divergence:
 
 CASES = (
     Divergence("hinf-tiny-Qu", "[controllers.hinf]\nQu = 1e-7\n", "hinf",
-               "diverged at t = 0.27 s: torque 52.6 N m exceeds limits.max_torque = 50 N m", 28),
+               "diverged at t = 0.27 s: torque 51.5 N m exceeds limits.max_torque = 50 N m", 28),
     Divergence("gains-doubled", "[limits]\nmax_torque = 1e6\n", "h2",
-               "diverged at t = 0.13 s: angle error 0.282 rad exceeds limits.max_angle_error = 0.2 rad",
+               "diverged at t = 0.13 s: angle error 0.302 rad exceeds limits.max_angle_error = 0.2 rad",
                14, scale=2.0),
     Divergence("position-limit-tightened", "[limits]\nmax_position_error = 5e-4\n", "mpc",
-               "diverged at t = 0.90 s: position error 0.000507 m exceeds limits.max_position_error "
-               "= 0.0005 m", 91),
+               "diverged at t = 0.92 s: position error 0.000518 m exceeds limits.max_position_error "
+               "= 0.0005 m", 93),
     Divergence("mujoco-unstable", "[limits]\nmax_torque = 1e9\nmax_position_error = 10.0\n"
                "max_angle_error = 100.0\n", "h2",
                "diverged at t = 0.01 s: non-finite state", 1, scale=1e6),  # not reset to qpos0

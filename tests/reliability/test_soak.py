@@ -58,7 +58,7 @@ def test_ten_minutes_flat_memory_no_drift(controller: str, tmp_path: Path,
                                           capsys: pytest.CaptureFixture[str]) -> None:
     base = load_scenario("paper-identical")
     scenario = scenario_from_dict({"name": "soak", "seed": 7, "repeat": TRAVERSALS}, "soak")
-    assert scenario.duration >= 600.0 and scenario.noise == base.noise
+    assert scenario.duration >= 600.0 and scenario.disturbance == base.disturbance
     slide = MovingSlide(scenario.robot)
     reference = scenario_reference(scenario)
     law = build_controller(controller, scenario, slide)

@@ -62,12 +62,12 @@ def _exit_code(argv: list[str]) -> int:
 
 def test_no_traceback_from_the_console_script(tmp_path):
     bad = tmp_path / "bad.toml"
-    bad.write_text("[noise]\nmeasurement_std = -1.0\n")
+    bad.write_text("[disturbance.measurement]\nstd = -1.0\n")
     done = subprocess.run([sys.executable, "-m", "scenarios", "run", str(bad), "--controller", "h2"],
                           capture_output=True, text=True, cwd=tmp_path)
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == [
-        f"moving-slide: error: {bad}: noise: measurement_std: must be a finite number >= 0, got -1.0"]
+        f"moving-slide: error: {bad}: disturbance.measurement: std: must be a finite number >= 0, got -1.0"]
 
 
 def test_synth_on_the_model_plant_gives_the_gain_the_runs_use(capsys):

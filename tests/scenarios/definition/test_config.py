@@ -15,8 +15,10 @@ def test_shipped_scenarios_hold_the_papers_settings():
     identical, best = load_scenario("paper-identical"), load_scenario("paper-best")
     for s in (identical, best):
         assert s.timing.Ts == 0.01 and s.timing.substeps == 10
-        assert s.noise.measurement_std == 5e-5 and s.noise.amplification == 10.0
-        assert s.noise.windows == ((2.2, 3.2), (4.2, 5.2), (6.2, 7.2))
+        m = s.disturbance.measurement
+        assert m.std == 5e-5 and m.amplification == 10.0 and m.kind == "white"
+        assert m.windows == ((2.2, 3.2), (4.2, 5.2), (6.2, 7.2))
+        assert s.disturbance.active() == ("measurement",)
         assert s.controllers.mpc.horizon == 10 and s.controllers.mpc.Qu == 1e-4
         assert s.controllers.anisotropic.a == 0.25
         assert math.isclose(s.duration, 9.0)
@@ -35,11 +37,11 @@ def test_shipped_scenarios_hold_the_papers_settings():
         ({"timing": {"Ts": 0.0}}, r"timing: Ts: must be a finite number > 0"),
         ({"timing": {"Ts": 0.0105}}, r"whole multiple .* physics_step"),
         ({"timing": {"TS": 0.01}}, r"timing.TS: unknown key \(did you mean 'Ts'\?\)"),
-        ({"noise": {"measurement_std": -1.0}}, r"noise: measurement_std: must be a finite number >= 0"),
-        ({"noise": {"windows": [[3.0, 2.0]]}}, r"noise: windows\[0\]: must be \[start, end\]"),
-        ({"noise": {"windows": [[2.0, 4.0], [3.0, 5.0]]}}, r"windows\[1\].*overlaps"),
-        ({"noise": {"windows": [[8.0, 12.0]]}}, r"noise.windows\[0\].*ends after the run"),
-        ({"noise": {"amplification": "ten"}}, r"noise.amplification: expected a number, got 'ten'"),
+        ({"disturbance": {"measurement": {"std": -1.0}}}, r"disturbance.measurement: std: must be a finite number >= 0"),
+        ({"disturbance": {"measurement": {"windows": [[3.0, 2.0]]}}}, r"measurement: windows\[0\]: must be \[start, end\]"),
+        ({"disturbance": {"process": {"windows": [[2.0, 4.0], [3.0, 5.0]]}}}, r"windows\[1\].*overlaps"),
+        ({"disturbance": {"measurement": {"windows": [[8.0, 12.0]]}}}, r"disturbance.measurement.windows\[0\].*ends after the run"),
+        ({"disturbance": {"measurement": {"amplification": "ten"}}}, r"disturbance.measurement.amplification: expected a number, got 'ten'"),
         ({"controllers": {"mpc": {"horizon": 0}}}, r"controllers.mpc: .*horizon = 0: must be an integer >= 1"),
         ({"controllers": {"mpc": {"Qy": -1.0}}}, r"controllers.mpc: .*Qy = -1.0: must be a finite scalar > 0"),
         ({"controllers": {"mpc-tuned": {"q_y_min": 0.2, "q_y_max": 0.1}}}, r"q_y_min, q_y_max"),
@@ -67,6 +69,6 @@ def test_unknown_name_and_bad_files(tmp_path):
     with pytest.raises(ValueError, match=r"broken.toml: TOML syntax error"):
         load_scenario(str(broken))
     mine = tmp_path / "mine.toml"
-    mine.write_text("[noise]\nmeasurement_std = 1e-4\n")
+    mine.write_text("[disturbance.measurement]\nstd = 1e-4\n")
     scenario = load_scenario(str(mine))
-    assert scenario.name == "mine" and scenario.noise.measurement_std == 1e-4
+    assert scenario.name == "mine" and scenario.disturbance.measurement.std == 1e-4

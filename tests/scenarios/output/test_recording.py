@@ -38,7 +38,8 @@ def truncated(log: RunLog, rows: int, status: str) -> RunLog:
     per_step = {f.name: getattr(log, f.name)[:rows] for f in dataclasses.fields(RunLog)
                 if isinstance(getattr(log, f.name), np.ndarray)}
     extras = {name: values[:rows] for name, values in log.extras.items()}
-    return dataclasses.replace(log, **per_step, extras=extras, status=status)
+    disturbances = {name: values[:rows] for name, values in log.disturbances.items()}
+    return dataclasses.replace(log, **per_step, extras=extras, disturbances=disturbances, status=status)
 
 
 def run_document(path: Path) -> str:
@@ -58,8 +59,8 @@ def test_full_run_has_one_row_per_step_and_a_blueprint(full: tuple[RunLog, Path]
     log, path = full
     summary = read_recording_summary(path)
     assert summary["rows"] == expected_rows(log, with_links=True, with_reference_path=True)
-    assert len(SCALAR_SERIES) == 15
-    for entity in (*SCALAR_SERIES, "extras/q_y", CHAINS, PLATFORM_OUTLINE):
+    assert len(SCALAR_SERIES) == 14
+    for entity in (*SCALAR_SERIES, "extras/q_y", "disturbance/measurement", CHAINS, PLATFORM_OUTLINE):
         assert summary["rows"][entity] == 900, entity
     assert summary["rows"]["events/marks"] == 4
     assert summary["rows"]["events/noise_windows"] == 6
@@ -72,6 +73,8 @@ def test_values_read_back_equal_the_written_ones(full: tuple[RunLog, Path]) -> N
     log, path = full
     t, error_x = read_scalar_series(path, "error/x")
     np.testing.assert_array_equal(error_x, log.error[:, 0])
+    _, measurement = read_scalar_series(path, "disturbance/measurement")
+    np.testing.assert_array_equal(measurement, log.disturbances["measurement"])
     assert np.max(np.abs(t - log.t)) < 2e-9  # the time line is stored in integer nanoseconds
     np.testing.assert_array_equal(read_scalar_series(path, "torque/u3")[1], log.u[:, 2])
     np.testing.assert_array_equal(read_scalar_series(path, "extras/q_y")[1], log.extras["q_y"])

@@ -50,7 +50,7 @@ def test_a_run_records_one_row_per_step_and_a_blueprint(tmp_path):
     outcome = run_one(scenario, "mpc", scenario.seed, out)
     summary = read_recording_summary(out)
     assert summary["has_blueprint"] and summary["complete"]
-    for entity in ("error/x", "error/y", "error/psi", "torque/u1", "torque/u4", "noise/std",
+    for entity in ("error/x", "error/y", "error/psi", "torque/u1", "torque/u4", "disturbance/measurement",
                    "pose/actual/x", "pose/reference/psi", "robot/chains"):
         assert summary["rows"][entity] == outcome.metrics.steps, entity
     t, ex = read_scalar_series(out, "error/x")
