@@ -2,37 +2,55 @@
 
 from __future__ import annotations
 
-from scenarios.evaluation.outcome import RunOutcome
+import math
+
 from scenarios.evaluation.metrics import AXES
+from scenarios.evaluation.outcome import RunOutcome
+
+
+def finite_or_none(value: object) -> object:
+    """The value with every nan / inf replaced by None (JSON has no nan), recursively."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {key: finite_or_none(v) for key, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_or_none(v) for v in value]
+    return value
 
 
 def outcome_json(outcome: RunOutcome) -> dict:
     """One controller's entry of the JSON output."""
     m = outcome.metrics.as_dict()
-    return {**m, "recording": outcome.recording}
+    return finite_or_none({**m, "recording": outcome.recording})
 
 
 def comparison_json(scenario: str, seed: int, outcomes: dict[str, RunOutcome],
                     claims: list[dict]) -> dict:
     return {"scenario": scenario, "seed": seed,
             "controllers": {name: outcome_json(o) for name, o in outcomes.items()},
-            "claims": claims}
+            "claims": finite_or_none(claims)}
 
 
-HEADER = ("controller", "rms x", "rms y", "rms psi", "max |e_xy|", "at changes", "rms u",
-          "rms du/dt", "wall", "status")
-UNITS = ("", "[mm]", "[mm]", "[mrad]", "[mm]", "[mm]", "[N m]", "[N m/s]", "[s]", "")
+HEADER = ("controller", "rms x", "rms y", "rms psi", "max |e_xy|", "transient", "lag xy",
+          "dist xy", "dist psi", "dist u", "z/w", "rms u", "rms du/dt", "wall", "status")
+UNITS = ("", "[mm]", "[mm]", "[mrad]", "[mm]", "[mm]", "[mm]", "[mm]", "[mrad]", "[N m]", "",
+         "[N m]", "[N m/s]", "[s]", "")
 
 
 def _row(name: str, outcome: RunOutcome) -> tuple[str, ...]:
-    m = outcome.metrics
-    max_xy = max(m.max_error["x"], m.max_error["y"])
-    return (name, *(f"{m.rms_error[a] * 1e3:.4f}" for a in AXES), f"{max_xy * 1e3:.4f}",
-            f"{m.transition_rms_position_error * 1e3:.4f}", f"{m.rms_torque:.4f}",
-            f"{m.rms_torque_rate:.3f}", f"{m.wall_s:.2f}", m.status)
+    m, s = outcome.metrics, outcome.metrics.split
+    return (name, *(f"{m.rms_error[a] * 1e3:.4f}" for a in AXES), f"{m.max_position_error * 1e3:.4f}",
+            f"{m.transients.excess * 1e3:.4f}", f"{s.lag_rms_position * 1e3:.4f}",
+            f"{s.disturbance_rms_position * 1e3:.4f}", f"{s.disturbance_rms_angle * 1e3:.4f}",
+            f"{s.disturbance_rms_torque:.4f}", f"{s.attenuation_ratio:.4f}",
+            f"{m.rms_torque:.4f}", f"{m.rms_torque_rate:.3f}", f"{m.wall_s:.2f}", m.status)
 
 
 def table(outcomes: dict[str, RunOutcome]) -> str:
+    """Columns: errors; 'transient' at segment changes minus the steady lag (metrics.Transients);
+    the split: 'lag xy' (noise-free twin), 'dist xy', 'dist psi', 'dist u' (run minus twin) and
+    'z/w' (attenuation ratio RMS z_d / RMS w); 'nan' where the twin is off."""
     rows = [HEADER, UNITS] + [_row(name, o) for name, o in outcomes.items()]
     widths = [max(len(row[i]) for row in rows) for i in range(len(HEADER) - 1)]
     lines = []
@@ -43,5 +61,6 @@ def table(outcomes: dict[str, RunOutcome]) -> str:
 
 
 def claims_text(claims: list[dict]) -> str:
-    return "\n".join(f"[{'holds' if c['holds'] else 'FAILS'}] {c['claim']}\n        {c['evidence']}"
+    verdict = {True: "holds", False: "FAILS", None: "n/a  "}
+    return "\n".join(f"[{verdict[c['holds']]}] {c['claim']} ({c['id']})\n        {c['evidence']}"
                      for c in claims)

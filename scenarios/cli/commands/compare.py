@@ -27,6 +27,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--figure", type=Path, default=None, metavar="FILE.png",
                         help="also draw a Fig.-3-style figure (needs matplotlib: pip install "
                              "'moving-slide[figure]')")
+    parser.add_argument("--no-twin", action="store_true",
+                        help="skip the noise-free twins (no error split, faster)")
+    parser.add_argument("--linear-samples", type=int, default=200_000, metavar="N",
+                        help="samples of the linear-plant attenuation claims (default 2e5)")
     parser.set_defaults(handler=handle)
 
 
@@ -60,17 +64,20 @@ def handle(args: argparse.Namespace) -> int:
     except ValueError as error:
         raise ValueError(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
 
-    outcomes = compare(scenario, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)))
+    if args.linear_samples < 1000:
+        raise ValueError(f"--linear-samples: must be an integer >= 1000, got {args.linear_samples}")
+    twin = not args.no_twin
+    outcomes = compare(scenario, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)), twin)
     statuses = [o.log.status for o in outcomes.values()]
     base = None
     if baseline is not None and "interrupted" not in statuses:
         say(f"baseline {baseline.name} for the 'best settings' claim:")
-        base = compare(baseline, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)))
+        base = compare(baseline, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)), twin)
         statuses += [o.log.status for o in base.values()]
     claims = evaluate({n: o.metrics for n, o in outcomes.items()},
                       {n: o.log for n, o in outcomes.items()},
                       None if base is None else {n: o.metrics for n, o in base.items()},
-                      baseline.name if baseline is not None else "")
+                      baseline.name if baseline is not None else "", scenario, args.linear_samples)
     if args.json:
         print(json.dumps(comparison_json(scenario.name, seed, outcomes, claims)))
     else:

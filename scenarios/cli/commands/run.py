@@ -22,6 +22,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help=f"one of: {', '.join(CONTROLLERS)}")
     parser.add_argument("--out", type=Path, default=None, metavar="FILE.rrd",
                         help=f"recording (default: {DEFAULT_FOLDER}/SCENARIO-NAME-seedN.rrd)")
+    parser.add_argument("--no-twin", action="store_true",
+                        help="skip the noise-free twin (no error split, faster)")
     parser.set_defaults(handler=handle)
 
 
@@ -33,7 +35,7 @@ def handle(args: argparse.Namespace) -> int:
         DEFAULT_FOLDER.mkdir(exist_ok=True)
         out = recording_path(DEFAULT_FOLDER, scenario, name, seed)
     check_output_path(out)
-    outcome = run_one(scenario, name, seed, out)
+    outcome = run_one(scenario, name, seed, out, twin=not args.no_twin)
     if args.json:
         print(json.dumps({"scenario": scenario.name, "seed": seed, "controller": name,
                           **outcome_json(outcome)}))
