@@ -59,3 +59,28 @@ def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog]) -> 
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)
+
+
+def draw_attenuation(path: Path, sweep) -> None:
+    """Power gain against the worst-case level a: each design's measured gain under its own
+    worst case (markers with 95 % CI) on its anisotropic-norm curve ||T||_a (line)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.5, 4.0))
+    colours = {"h2": "tab:blue", "hinf": "tab:red", "anisotropic": "tab:green"}
+    for name, curve in sweep.curves.items():
+        ax.plot(sweep.curve_levels, curve, color=colours.get(name), lw=1.2, label=f"||T_{name}||_a")
+        own = [(level, sweep.points[(level, name)].designs[name]) for level in sweep.levels]
+        levels = [level for level, _ in own]
+        gains = [r.power_gain for _, r in own]
+        errors = [[r.power_gain - r.power_gain_ci95[0] for _, r in own],
+                  [r.power_gain_ci95[1] - r.power_gain for _, r in own]]
+        ax.errorbar(levels, gains, yerr=errors, fmt="o", ms=4, color=colours.get(name), capsize=2,
+                    label=f"{name} under its worst case")
+    ax.set_xscale("symlog", linthresh=0.1)
+    ax.set_xlabel("mean anisotropy level a")
+    ax.set_ylabel("power gain RMS z / RMS w")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

@@ -122,7 +122,7 @@ def simulate(
             if realisation is None:
                 plant.step(u, platform_wrench=wrench[k])
             else:
-                pulses[k] = realisation.wrenches(y, yd, process[k])
+                pulses[k] = realisation.wrenches(y, yd, u, process[k])
                 plant.step(u, platform_wrench=pulses[k, 0] + wrench[k])
                 plant.step(u, platform_wrench=pulses[k, 1] + wrench[k])
             violation[k] = plant.loop_violation()

@@ -40,10 +40,14 @@ class Twin:
     status: str
 
 
-def twin_scenario(scenario: Scenario) -> Scenario:
-    """The scenario with every disturbance off (and the tuned MPC's nominal std resolved)."""
+def twin_scenario(scenario: Scenario, controller: str = "mpc-tuned") -> Scenario:
+    """The scenario with every disturbance off; the tuned MPC's nominal std resolved for
+    ``mpc-tuned`` and set to 1 for the others, which never read it (so their key does not
+    move with the measurement noise)."""
     tuned = scenario.controllers.mpc_tuned
-    if tuned.nominal_error_std == 0.0:
+    if controller != "mpc-tuned":
+        tuned = dataclasses.replace(tuned, nominal_error_std=1.0)
+    elif tuned.nominal_error_std == 0.0:
         tuned = dataclasses.replace(tuned, nominal_error_std=nominal_error_std(scenario))
     controllers = dataclasses.replace(scenario.controllers, mpc_tuned=tuned)
     return dataclasses.replace(scenario, name="twin", description="", seed=0, baseline="",
@@ -52,7 +56,7 @@ def twin_scenario(scenario: Scenario) -> Scenario:
 
 def twin_key(scenario: Scenario, controller: str) -> str:
     """Hash of the resolved, disturbance-free scenario and the controller's name."""
-    text = f"v{TWIN_VERSION}:{controller}:{twin_scenario(scenario)!r}"
+    text = f"v{TWIN_VERSION}:{controller}:{twin_scenario(scenario, controller)!r}"
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
@@ -77,7 +81,7 @@ def noise_free_twin(scenario: Scenario, controller: str) -> Twin:
     path = folder / "twins" / f"{controller}-{key}.npz" if folder else None
     twin = _load(path) if path is not None and path.is_file() else None
     if twin is None:
-        quiet = twin_scenario(scenario)
+        quiet = twin_scenario(scenario, controller)
         slide = MovingSlide(quiet.robot)
         log = simulate(quiet, build_controller(controller, quiet, slide), 0, slide,
                        scenario_reference(quiet))

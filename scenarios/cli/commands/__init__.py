@@ -1,5 +1,5 @@
 """Subcommands of the ``moving-slide`` CLI; each module registers one (see scenarios.cli.main)."""
 
-from scenarios.cli.commands import compare, model, run, synth
+from scenarios.cli.commands import attenuation, compare, model, run, synth
 
-ALL = (model, synth, run, compare)
+ALL = (model, synth, run, compare, attenuation)

@@ -30,7 +30,8 @@ def test_compare_json_has_every_controller_and_the_claims(tmp_path, capsys):
         for key in ("rms_error", "max_error", "rms_torque", "rms_torque_rate", "wall_s", "recording"):
             assert key in entry
     assert len(data["claims"]) == 5
-    assert all(set(c) == {"claim", "holds", "evidence"} for c in data["claims"])
+    assert all({"id", "claim", "holds", "evidence", "numbers"} <= set(c) for c in data["claims"])
+    assert all(entry["split"]["lag_rms_position"] > 0 for entry in data["controllers"].values())
     assert len(list(tmp_path.glob("*.rrd"))) == 5
 
 
