@@ -16,12 +16,14 @@ def _gain(field: str, value: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 
 
 class StaticFeedback:
-    """Fixed-gain law of eq. 5; uses only the current reference r_k."""
+    """Fixed-gain law of eq. 5 on the reference r_{k+lead}: ``lead`` 0 is eq. 5's r_k; 1 gives the
+    static gains the one-step lead of the MPC without preview (which acts on r_{k+1})."""
 
-    horizon = 0
-
-    def __init__(self, name: str, Kx: np.ndarray, Kr: np.ndarray) -> None:
+    def __init__(self, name: str, Kx: np.ndarray, Kr: np.ndarray, lead: int = 0) -> None:
+        if lead not in (0, 1):
+            raise ValueError(f"StaticFeedback.lead = {lead!r}: must be 0 or 1")
         self.name = name
+        self.horizon = lead
         self.Kx = _gain("Kx", Kx, (NU, NX))
         self.Kr = _gain("Kr", Kr, (NU, NY))
 
@@ -33,4 +35,4 @@ class StaticFeedback:
 
     def step(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
         x, r = check_step_inputs(x, r, self.horizon)
-        return self.Kx @ x + self.Kr @ r[0]                      # eq. 5
+        return self.Kx @ x + self.Kr @ r[self.horizon]           # eq. 5 (with the lead)

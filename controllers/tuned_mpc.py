@@ -4,11 +4,18 @@ Estimator: the one-step prediction error e_k = y_k - yhat_k, yhat_k = C (A_{k-1}
 B_{k-1} u_{k-1}) from the previous step's model, gives the diagonal of C_y = E e e' (eq. 22)
 by exponential forgetting: c_k = lam c_{k-1} + (1 - lam) e_k^2, started at the nominal level.
 
-Scale: Q_y is a square-root weight (eq. 9), so the weighting matrix Q_y'Q_y is the one
-proportional to the precision C_y^-1 (eq. 21): Q_y = q_nom sigma_nom C_y^(-1/2). At the
-nominal prediction-error std sigma_nom this is the identical-settings weight q_nom I; ten
-times the noise std gives a tenth of q_nom. Each diagonal element is clipped to
-[q_y_min, q_y_max] (eq. 21). Q_u stays constant (III-C).
+Scale (``weight_law``): Q_y is a square-root weight (eq. 9), so by default ("sqrt") the
+weighting matrix Q_y'Q_y is the one proportional to the precision C_y^-1 (eq. 21):
+Q_y = q_nom sigma_nom C_y^(-1/2). "eq22" takes eq. 22 literally on the square-root weight:
+Q_y = q_nom sigma_nom^2 C_y^-1, so ten times the noise std gives a hundredth of q_nom (before
+clipping). At the nominal prediction-error std sigma_nom both give the identical-settings
+weight q_nom I. Each diagonal element (with ``covariance = "full"``: each eigenvalue) is
+clipped to [q_y_min, q_y_max] (eq. 21). Q_u stays constant (III-C).
+
+Covariance (``covariance``): "diagonal" estimates the three variances only; "full" the whole
+3 x 3 C_y = lam C_y + (1 - lam) e e' (started at sigma_nom^2 I), and Q_y is the matrix function
+of it (the same law on its eigenvalues, same eigenvectors): correlated prediction errors then
+turn the weight away from the axes.
 """
 
 from __future__ import annotations
@@ -32,6 +39,10 @@ def measurement_noise_error_std(noise_std: float, A: np.ndarray) -> float:
     return float(noise_std * math.sqrt(1.0 + np.mean(np.sum(CA**2, axis=1))))
 
 
+WEIGHT_LAWS = {"sqrt": 0.5, "eq22": 1.0}   # Q_y = q_nom (sigma_nom^2 C_y^-1)^power
+COVARIANCES = ("diagonal", "full")
+
+
 @dataclass(frozen=True)
 class TunedMPCSettings:
     """Online tuning of Q_y; the nominal weight q_y_nominal is the (scalar) mpc.Qy."""
@@ -42,8 +53,16 @@ class TunedMPCSettings:
     forgetting: float = 0.95        # lam in (0, 1): memory of about 1 / (1 - lam) = 20 steps
     q_y_min: float = 0.005          # lower element bound of Q_y (eq. 21): q_nom / 10
     q_y_max: float = 0.1            # upper element bound of Q_y (eq. 21): 2 q_nom
+    weight_law: str = "sqrt"        # "sqrt": Q_y ~ C_y^(-1/2); "eq22": Q_y ~ C_y^-1 (module docstring)
+    covariance: str = "diagonal"    # "diagonal" or "full" estimate of C_y
 
     def __post_init__(self) -> None:
+        if self.weight_law not in WEIGHT_LAWS:
+            raise ValueError(f"TunedMPCSettings.weight_law = {self.weight_law!r}: must be one of "
+                             f"{', '.join(WEIGHT_LAWS)}")
+        if self.covariance not in COVARIANCES:
+            raise ValueError(f"TunedMPCSettings.covariance = {self.covariance!r}: must be one of "
+                             f"{', '.join(COVARIANCES)}")
         if not isinstance(self.mpc, MPCSettings):
             raise ValueError(f"TunedMPCSettings.mpc = {self.mpc!r}: must be an MPCSettings")
         if not isinstance(self.mpc.Qy, float):
@@ -86,7 +105,9 @@ class TunedMPC(MPC):
 
     def reset(self) -> None:
         self._variance = np.full(NY, self.tuning.nominal_error_std**2)   # diagonal of C_y
+        self._covariance = np.eye(NY) * self.tuning.nominal_error_std**2  # full C_y ("full")
         self._q = np.full(NY, self.tuning.q_y_nominal)
+        self._Q = np.eye(NY) * self.tuning.q_y_nominal                    # full Q_y ("full")
         self._predicted: np.ndarray | None = None                         # yhat_k from step k-1
 
     def step(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -94,7 +115,7 @@ class TunedMPC(MPC):
         A, B = self.model(x)
         if self._predicted is not None:
             self._update(x[:NY] - self._predicted)
-        u = self.solve(A, B, x, r, Qy=self._q)                             # diagonal Q_y
+        u = self.solve(A, B, x, r, Qy=self._Q if self.tuning.covariance == "full" else self._q)
         self._predicted = (A @ x + B @ u)[:NY]                             # C (A_k x_k + B_k u_k)
         return u
 
@@ -102,14 +123,41 @@ class TunedMPC(MPC):
         """Forgetting-factor estimate of C_y (eq. 22) and Q_y = q_nom sigma_nom C_y^(-1/2), clipped (eq. 21).
 
         On Python floats (three: cheaper than numpy calls); a variance that underflowed to 0
-        gives q_y_max.
+        gives q_y_max. The other laws / the full covariance: :meth:`_update_general`.
         """
         t = self.tuning
+        if t.weight_law != "sqrt" or t.covariance != "diagonal":
+            self._update_general(error)
+            return
         lam = t.forgetting
         variance = [lam * c + (1.0 - lam) * (e * e) for c, e in zip(self._variance.tolist(), error.tolist())]
         scale = t.q_y_nominal * t.nominal_error_std
         q = [min(max(scale / math.sqrt(c), t.q_y_min), t.q_y_max) if c != 0.0 else t.q_y_max for c in variance]
         self._variance, self._q = np.array(variance), np.array(q)
+
+    def _update_general(self, error: np.ndarray) -> None:
+        """Q_y = q_nom (sigma_nom^2 C_y^-1)^p, p = 1/2 ("sqrt") or 1 ("eq22"), of the diagonal or
+        the full C_y, eigenvalues clipped to [q_y_min, q_y_max] (a zero variance: q_y_max)."""
+        t = self.tuning
+        lam, power = t.forgetting, WEIGHT_LAWS[t.weight_law]
+        scale = t.nominal_error_std**2
+
+        def law(c: np.ndarray) -> np.ndarray:
+            with np.errstate(divide="ignore"):
+                q = t.q_y_nominal * np.where(c > 0.0, (scale / np.where(c > 0.0, c, 1.0)) ** power, np.inf)
+            return np.clip(q, t.q_y_min, t.q_y_max)
+
+        if t.covariance == "diagonal":
+            self._variance = lam * self._variance + (1.0 - lam) * error**2
+            self._q = law(self._variance)
+            self._Q = np.diag(self._q)
+            return
+        self._covariance = lam * self._covariance + (1.0 - lam) * np.outer(error, error)
+        self._variance = np.diag(self._covariance).copy()
+        values, vectors = np.linalg.eigh(self._covariance)
+        self._Q = (vectors * law(values)) @ vectors.T
+        self._Q = 0.5 * (self._Q + self._Q.T)
+        self._q = np.diag(self._Q).copy()
 
     def diagnostics(self) -> dict[str, float]:
         """Current diagonal of Q_y and the RMS one-step prediction-error std."""

@@ -87,6 +87,8 @@ class TunedMPCEntry(MPCEntry):
     forgetting: float = TunedMPCSettings.forgetting  # forgetting of the error covariance, (0, 1)
     q_y_min: float = TunedMPCSettings.q_y_min        # element bounds of Q_y (eq. 21)
     q_y_max: float = TunedMPCSettings.q_y_max
+    weight_law: str = TunedMPCSettings.weight_law  # "sqrt": Q_y ~ C_y^(-1/2) (ERRATA 11); "eq22": ~ C_y^-1
+    covariance: str = TunedMPCSettings.covariance  # "diagonal" or "full" estimate of C_y
 
     def __post_init__(self) -> None:
         check_finite_at_least("nominal_error_std", self.nominal_error_std, 0.0)
@@ -95,7 +97,8 @@ class TunedMPCEntry(MPCEntry):
     def tuned_settings(self, Ts: float, nominal_error_std: float) -> TunedMPCSettings:
         return TunedMPCSettings(mpc=self.settings(Ts), nominal_error_std=nominal_error_std,
                                 forgetting=self.forgetting, q_y_min=self.q_y_min,
-                                q_y_max=self.q_y_max)
+                                q_y_max=self.q_y_max, weight_law=self.weight_law,
+                                covariance=self.covariance)
 
 
 @dataclass(frozen=True)
@@ -105,8 +108,12 @@ class StaticEntry:
     Qy: float = MPCSettings.Qy  # the paper's identical weights
     Qu: float = MPCSettings.Qu
     a: float = 0.25  # mean anisotropy level (the anisotropic design; reported for all)
+    reference_lead: int = 0  # 0: u = Kx x + Kr r_k (eq. 5); 1: Kr r_{k+1}, the MPC's timing without preview
 
     def __post_init__(self) -> None:
+        if self.reference_lead not in (0, 1):
+            raise ValueError(f"reference_lead: must be 0 (r_k, eq. 5) or 1 (r_k+1, as the MPC "
+                             f"without preview), got {self.reference_lead!r}")
         check_positive("Qy", self.Qy)
         check_positive("Qu", self.Qu)
         check_finite_at_least("a", self.a, 0.0)

@@ -46,4 +46,4 @@ def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Contr
             nominal = nominal_error_std(scenario)
         return TunedMPC(entries.mpc_tuned.tuned_settings(Ts, nominal), linearise, name=name)
     result = scenario_gains(scenario, name)
-    return StaticFeedback(name, result.Kx, result.Kr)
+    return StaticFeedback(name, result.Kx, result.Kr, entries.entry(name).reference_lead)

@@ -28,3 +28,15 @@ def test_static_feedback_law():
 def test_static_feedback_rejects_bad_gains(Kx, Kr, match):
     with pytest.raises(ValueError, match=match):
         StaticFeedback("bad", Kx, Kr)
+
+
+def test_reference_lead_acts_on_the_next_reference():
+    """lead 1: u_k = Kx x_k + Kr r_{k+1}, the timing of the MPC without preview."""
+    rng = np.random.default_rng(0)
+    Kx, Kr = rng.standard_normal((4, 6)), rng.standard_normal((4, 3))
+    now, ahead = StaticFeedback("now", Kx, Kr), StaticFeedback("ahead", Kx, Kr, lead=1)
+    x, r = rng.standard_normal(6), rng.standard_normal((2, 3))
+    assert (now.horizon, ahead.horizon) == (0, 1)
+    np.testing.assert_array_equal(ahead.step(x, r), now.step(x, r[1:]))
+    with pytest.raises(ValueError, match="lead = 2: must be 0 or 1"):
+        StaticFeedback("x", Kx, Kr, lead=2)

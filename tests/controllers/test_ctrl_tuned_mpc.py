@@ -67,3 +67,36 @@ def test_untuned_start_and_reset_equal_plain_mpc(paper_model):
     tuned.reset()
     assert tuned.diagnostics()["q_y_x"] == 0.05
     np.testing.assert_allclose(tuned.step(x, r), plain.step(x, r), rtol=1e-12)
+
+
+def test_eq22_law_gives_the_inverse_variance(simulate, paper_model):
+    """weight_law "eq22" (Q_y ~ C_y^-1 on the square-root weight): ten times the noise std gives
+    a hundredth of q_nom; the general path with the default law equals the fast one."""
+    _, (_, _, q) = run_tuned(simulate, paper_model, q_y_min=1e-4, q_y_max=0.5, weight_law="eq22")
+    assert np.median(q[50:100]) == pytest.approx(0.05, rel=0.2)
+    assert np.median(q[150:200]) == pytest.approx(0.0005, rel=0.3)
+
+
+def test_full_covariance_weight_is_the_matrix_function(paper_model):
+    """covariance "full": Q_y = q_nom (sigma^2 C_y^-1)^(1/2) of the whole C_y, clipped on its
+    eigenvalues; with uncorrelated errors its diagonal is the diagonal law's."""
+    settings = TunedMPCSettings(nominal_error_std=1e-4, covariance="full", q_y_min=1e-4, q_y_max=10.0)
+    tuned = TunedMPC(settings, lambda y, yd: paper_model)
+    rng = np.random.default_rng(2)
+    mix = np.array([[1.0, 0.0, 0.0], [0.9, 0.4, 0.0], [0.0, 0.0, 2.0]]) * 1e-4
+    for _ in range(400):
+        tuned._update(mix @ rng.standard_normal(3))
+    C = tuned._covariance
+    values, vectors = np.linalg.eigh(C)
+    expected = (vectors * (0.05 * 1e-4 / np.sqrt(values))) @ vectors.T
+    np.testing.assert_allclose(tuned._Q, expected, rtol=1e-12)
+    assert abs(tuned._Q[0, 1]) > 0.1 * tuned._Q[0, 0]            # correlated errors turn the weight
+    diagonal = TunedMPC(TunedMPCSettings(nominal_error_std=1e-4), lambda y, yd: paper_model)
+    general = TunedMPC(TunedMPCSettings(nominal_error_std=1e-4, weight_law="sqrt"), lambda y, yd: paper_model)
+    for _ in range(50):
+        e = 1e-4 * rng.standard_normal(3)
+        diagonal._update(e)
+        general._update_general(e)
+    np.testing.assert_allclose(general._q, diagonal._q, rtol=1e-12)
+    with pytest.raises(ValueError, match="weight_law = 'cube': must be one of sqrt, eq22"):
+        TunedMPCSettings(weight_law="cube")
