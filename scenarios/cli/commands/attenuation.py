@@ -12,7 +12,7 @@ import argparse
 import json
 from pathlib import Path
 
-from scenarios.cli.commands.synth import PLANTS, _levels, plant_from_args
+from scenarios.cli.commands.synth import _levels, add_plant_arguments, plant_from_args
 from scenarios.output.report import finite_or_none
 from scenarios.simulation.gains import cached_design
 from synthesis.attenuation import DESIGNS, Comparison, compare_designs, sweep_worst_case
@@ -27,12 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "closed loop T_zw (eq. 7) with the chosen disturbance: white, anisotropic:LEVEL "
                     "(a random shape of that mean anisotropy) or worst-case:DESIGN (that loop's "
                     "worst case at level --a).")
-    parser.add_argument("--plant", choices=PLANTS, default="paper",
-                        help="paper: eqs. 39-41 (ERRATA 1 fix); model: the averaged model of --scenario")
-    parser.add_argument("--scenario", default="paper-identical", metavar="SCENARIO",
-                        help="with --plant model: the scenario of the averaged model")
-    parser.add_argument("--qy", type=float, default=0.05, help="Qy = qy I (eq. 13)")
-    parser.add_argument("--qu", type=float, default=1e-4, help="Qu = qu I (eq. 13)")
+    add_plant_arguments(parser)
     parser.add_argument("--a", type=float, default=0.25,
                         help="level of the anisotropic design and of a worst case (default 0.25)")
     parser.add_argument("--disturbance", default="white", metavar="KIND",

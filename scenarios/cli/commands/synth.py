@@ -31,6 +31,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--a", type=float, default=0.25,
                         help="mean anisotropy level (design level, or the level of the "
                              "reported anisotropic norm for h2/hinf); default 0.25")
+    add_plant_arguments(parser)
+    parser.add_argument("--sweep-a", type=_levels, default=None, metavar="A1,A2,...",
+                        help="anisotropic designs at these levels instead of one design")
+    parser.add_argument("--json", action="store_true", help="machine-readable output")
+    parser.set_defaults(handler=run)
+
+
+def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
+    """--qy, --qu, --plant, --scenario: the generalised plant of :func:`plant_from_args`."""
     parser.add_argument("--qy", type=float, default=0.05, help="Qy = qy I (eq. 13)")
     parser.add_argument("--qu", type=float, default=1e-4, help="Qu = qu I (eq. 13)")
     parser.add_argument("--plant", choices=PLANTS, default="paper",
@@ -39,10 +48,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--scenario", default="paper-identical", metavar="SCENARIO",
                         help="with --plant model: the scenario whose S, robot and Ts give the "
                              "averaged model (default paper-identical)")
-    parser.add_argument("--sweep-a", type=_levels, default=None, metavar="A1,A2,...",
-                        help="anisotropic designs at these levels instead of one design")
-    parser.add_argument("--json", action="store_true", help="machine-readable output")
-    parser.set_defaults(handler=run)
 
 
 def plant_from_args(args: argparse.Namespace) -> GeneralisedPlant:
