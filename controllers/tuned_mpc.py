@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import NY, check_step_inputs
+from controllers.base import NY
 from controllers.mpc import MPC, Linearise, MPCSettings
 
 
@@ -104,19 +104,20 @@ class TunedMPC(MPC):
         self.reset()
 
     def reset(self) -> None:
+        super().reset()
         self._variance = np.full(NY, self.tuning.nominal_error_std**2)   # diagonal of C_y
         self._covariance = np.eye(NY) * self.tuning.nominal_error_std**2  # full C_y ("full")
         self._q = np.full(NY, self.tuning.q_y_nominal)
         self._Q = np.eye(NY) * self.tuning.q_y_nominal                    # full Q_y ("full")
         self._predicted: np.ndarray | None = None                         # yhat_k from step k-1
 
-    def step(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
-        x, r = check_step_inputs(x, r, self.horizon)
-        A, B = self.model(x)
+    def _control(self, A: np.ndarray, B: np.ndarray, d: np.ndarray | None, x: np.ndarray, r: np.ndarray
+                 ) -> np.ndarray:
         if self._predicted is not None:
             self._update(x[:NY] - self._predicted)
-        u = self.solve(A, B, x, r, Qy=self._Q if self.tuning.covariance == "full" else self._q)
-        self._predicted = (A @ x + B @ u)[:NY]                             # C (A_k x_k + B_k u_k)
+        u = self.solve(A, B, x, r, Qy=self._Q if self.tuning.covariance == "full" else self._q, d=d)
+        predicted = A @ x + B @ u                                          # C (A_k x_k + B_k u_k (+ d_k))
+        self._predicted = (predicted if d is None else predicted + d)[:NY]
         return u
 
     def _update(self, error: np.ndarray) -> None:
@@ -160,7 +161,7 @@ class TunedMPC(MPC):
         self._q = np.diag(self._Q).copy()
 
     def diagnostics(self) -> dict[str, float]:
-        """Current diagonal of Q_y and the RMS one-step prediction-error std."""
+        """Current diagonal of Q_y, the RMS one-step prediction-error std (and MPC's bound flags)."""
         q_x, q_y, q_psi = self._q.tolist()
         return {"q_y_x": q_x, "q_y_y": q_y, "q_y_psi": q_psi,
-                "prediction_error_std": math.sqrt(sum(self._variance.tolist()) / NY)}
+                "prediction_error_std": math.sqrt(sum(self._variance.tolist()) / NY), **super().diagnostics()}
