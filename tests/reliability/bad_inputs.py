@@ -43,7 +43,7 @@ class BadInput:
 CASES: tuple[BadInput, ...] = (
     # scenario name or file
     BadInput("unknown-name", ("unknown scenario 'paper-bst'", "did you mean 'paper-best'",
-                              "shipped: paper-best, paper-identical"),
+                              "shipped: anisotropic-worst-case, paper-best, paper-identical, process-white"),
              argv=("run", "paper-bst", "--controller", "h2")),
     BadInput("missing-file", ("scenario file", "missing.toml'", "does not exist"),
              argv=("run", "{tmp}/missing.toml", "--controller", "h2")),
@@ -136,7 +136,7 @@ CASES: tuple[BadInput, ...] = (
              toml="[robot]\ncrank_length = 0.05\ndistal_length = 0.05\n"),
     BadInput("robot-mass-negative", ("robot: platform_mass = -1.0", "must lie in (0.0, inf)"),
              toml="[robot]\nplatform_mass = -1.0\n"),
-    BadInput("baseline-unknown", ("baseline = 'nope'", "unknown scenario 'nope'", "shipped: paper-best"),
+    BadInput("baseline-unknown", ("baseline = 'nope'", "unknown scenario 'nope'", "shipped: anisotropic-worst-case, paper-best"),
              toml='baseline = "nope"\n', argv=("compare", "{toml}", "--out", "{tmp}")),
     # command-line options
     BadInput("controller-case", ("controller 'H2' is unknown", "did you mean 'h2'",
