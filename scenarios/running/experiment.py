@@ -8,9 +8,11 @@ The recording is written whatever happened: a diverged or interrupted run leaves
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -20,12 +22,16 @@ from robot import MovingSlide
 from scenarios.simulation.build import build_controller, check_controller_name
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.simulation.loop import simulate
+from scenarios.simulation.runlog import RunLog
 from scenarios.evaluation.metrics import run_metrics
 from scenarios.evaluation.split import NO_SPLIT, error_split
 from scenarios.simulation.twin import noise_free_twin
 from scenarios.evaluation.outcome import RunOutcome
 from scenarios.output.recording import write_recording
 from scenarios.definition.reference import scenario_reference
+
+if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
+    from synthesis.statefbk import SynthesisResult
 
 
 def check_output_path(path: Path | None) -> None:
@@ -79,12 +85,16 @@ def _sigint_deferred() -> Iterator[list[int]]:
         signal.signal(signal.SIGINT, previous)
 
 
-def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None,
-            twin: bool = True) -> RunOutcome:
+def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None, *,
+            gains: SynthesisResult | None = None,
+            record_if: Callable[[RunLog], bool] | None = None, twin: bool = True) -> RunOutcome:
     """Simulate ``controller`` on ``scenario`` with ``seed``; record to ``out`` if given (its
-    folder is created; ValueError before any work if it cannot be written). With ``twin``
-    (and some disturbance on) the metrics carry the error split against the noise-free twin
-    (cached per scenario and controller, :mod:`scenarios.simulation.twin`)."""
+    folder is created; ValueError before any work if it cannot be written).
+
+    ``gains``: a static controller's design, when the caller has it (campaigns); ``record_if``:
+    record only runs whose log passes it (a campaign's ``--record failed``). With ``twin`` (and
+    some disturbance on) the metrics carry the error split against the noise-free twin (cached
+    per scenario and controller, :mod:`scenarios.simulation.twin`)."""
     check_controller_name(controller)
     if out is not None:
         folder = Path(out).parent
@@ -97,16 +107,17 @@ def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None,
         check_output_path(Path(out))
     slide = MovingSlide(scenario.robot)
     reference = scenario_reference(scenario)
-    log = simulate(scenario, build_controller(controller, scenario, slide), seed, slide, reference)
+    log = simulate(scenario, build_controller(controller, scenario, slide, gains), seed, slide,
+                   reference)
     recording, pending = None, []
-    if out is not None:
+    if out is not None and (record_if is None or record_if(log)):
         with _sigint_deferred() as pending:
             write_recording(out, log, _link_points(slide, log.y), reference.path)
         recording = str(out)
     split = NO_SPLIT
     if twin and scenario.disturbance.active() and log.status != "interrupted":
         entry = scenario.controllers.entry(controller)
-        split = error_split(log, noise_free_twin(scenario, controller), entry.Qy, entry.Qu)
+        split = error_split(log, noise_free_twin(scenario, controller, gains), entry.Qy, entry.Qu)
     outcome = RunOutcome(controller=controller, metrics=run_metrics(log, split), recording=recording,
                          log=log)
     if pending and log.status != "interrupted":
@@ -129,7 +140,7 @@ def compare(scenario: Scenario, seed: int, folder: Path | None,
     outcomes: dict[str, RunOutcome] = {}
     for name in controllers:
         try:
-            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed), twin)
+            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed), twin=twin)
         except InterruptedAfterRun as stop:
             if progress is not None:
                 progress(name, stop.outcome)

@@ -3,6 +3,8 @@ Pinocchio model every step) and the static h2, hinf, anisotropic gains."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from controllers import MPC, Controller, StaticFeedback, TunedMPC, measurement_noise_error_std
@@ -10,6 +12,9 @@ from robot import MovingSlide
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.simulation.gains import averaged_plant_matrices, scenario_gains
 from scenarios.definition.tables import did_you_mean
+
+if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
+    from synthesis.statefbk import SynthesisResult
 
 
 def check_controller_name(name: str) -> str:
@@ -31,7 +36,10 @@ def nominal_error_std(scenario: Scenario) -> float:
     return float(np.sqrt(np.mean(sigma[:3] ** 2 + (A[:3] ** 2) @ sigma ** 2)))
 
 
-def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Controller:
+def build_controller(name: str, scenario: Scenario, slide: MovingSlide,
+                     gains: SynthesisResult | None = None) -> Controller:
+    """Controller ``name`` for ``scenario``; a static one uses ``gains`` when given (a campaign
+    synthesises each distinct design once and ships it), else the scenario's cached design."""
     check_controller_name(name)
     Ts = scenario.timing.Ts
     entries = scenario.controllers
@@ -45,5 +53,5 @@ def build_controller(name: str, scenario: Scenario, slide: MovingSlide) -> Contr
             # ERRATA 11: the nominal measurement noise gives the identical-settings weight
             nominal = nominal_error_std(scenario)
         return TunedMPC(entries.mpc_tuned.tuned_settings(Ts, nominal), linearise, name=name)
-    result = scenario_gains(scenario, name)
+    result = scenario_gains(scenario, name) if gains is None else gains
     return StaticFeedback(name, result.Kx, result.Kr, entries.entry(name).reference_lead)

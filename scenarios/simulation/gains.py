@@ -118,3 +118,10 @@ def design_loop(scenario: Scenario, method: str) -> StateSpace:
     """T_zw (eq. 7) of the static design ``method`` with the scenario's weights for it."""
     entry: StaticEntry = scenario.controllers.entry(method)
     return closed_loop(model_plant(scenario, entry.Qy, entry.Qu), scenario_gains(scenario, method).Kx)
+
+
+def design_key(scenario: Scenario, method: str) -> str:
+    """The identity of the scenario's ``method`` design (its cache key): two scenarios with the
+    same key share one gain, so a campaign synthesises it once."""
+    entry: StaticEntry = scenario.controllers.entry(method)
+    return f"{method}-{_key(method, entry.a, model_plant(scenario, entry.Qy, entry.Qu))}"

@@ -15,6 +15,7 @@ import dataclasses
 import hashlib
 import os
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +25,9 @@ from scenarios.definition.settings import Scenario
 from scenarios.simulation.build import build_controller, nominal_error_std
 from scenarios.simulation.gains import cache_dir
 from scenarios.simulation.loop import simulate
+
+if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
+    from synthesis.statefbk import SynthesisResult
 
 TWIN_VERSION = 1
 _MEMORY: dict[str, Twin] = {}
@@ -72,8 +76,9 @@ def _load(path) -> Twin | None:
         return None  # missing or unreadable: simulate again
 
 
-def noise_free_twin(scenario: Scenario, controller: str) -> Twin:
-    """The twin of (scenario, controller), from memory, the disk cache or a fresh run."""
+def noise_free_twin(scenario: Scenario, controller: str, gains: SynthesisResult | None = None) -> Twin:
+    """The twin of (scenario, controller), from memory, the disk cache or a fresh run (a static
+    controller with ``gains`` when the caller has them, as ``build_controller``)."""
     key = twin_key(scenario, controller)
     if key in _MEMORY:
         return _MEMORY[key]
@@ -83,7 +88,7 @@ def noise_free_twin(scenario: Scenario, controller: str) -> Twin:
     if twin is None:
         quiet = twin_scenario(scenario, controller)
         slide = MovingSlide(quiet.robot)
-        log = simulate(quiet, build_controller(controller, quiet, slide), 0, slide,
+        log = simulate(quiet, build_controller(controller, quiet, slide, gains), 0, slide,
                        scenario_reference(quiet))
         twin = Twin(y=log.y, yd=log.yd, u=log.u, status=log.status)
         if path is not None and log.status != "interrupted":
