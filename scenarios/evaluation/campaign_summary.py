@@ -30,7 +30,7 @@ from scenarios.evaluation.columns import claim_id, metric_columns, unflatten
 
 Z95 = 1.959963984540054  # two-sided 95 % normal quantile
 SUMMARY = "summary.json"
-NOT_STATISTICS = ("steps", "status", "wall_s")
+NOT_STATISTICS = ("steps", "status", "wall_s", "split_ratio_stream")  # labels and counts, not numbers to average
 
 
 def _finite(value: float) -> float | None:

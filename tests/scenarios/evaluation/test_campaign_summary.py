@@ -12,7 +12,8 @@ from scipy import stats
 from scenarios.evaluation.campaign_summary import summarise, t_interval, wilson_interval
 from scenarios.evaluation.columns import (claim_id, flatten, metric_columns, unflatten,
                                           unlabelled_fields)
-from scenarios.evaluation.metrics import RunMetrics
+from scenarios.evaluation.metrics import RunMetrics, Transients
+from scenarios.evaluation.split import ErrorSplit
 
 
 def metrics(seed: int, scale: float = 1.0, status: str = "completed") -> RunMetrics:
@@ -25,6 +26,11 @@ def metrics(seed: int, scale: float = 1.0, status: str = "completed") -> RunMetr
             values[f.name] = 901
         elif f.name in ("rms_error", "max_error"):
             values[f.name] = {a: float(rng.uniform(1e-4, 1e-3)) * scale for a in ("x", "y", "psi")}
+        elif f.name == "transients":
+            values[f.name] = Transients(*(float(rng.uniform(1e-4, 1e-3)) * scale for _ in range(2)), 2, 1)
+        elif f.name == "split":
+            values[f.name] = ErrorSplit(*(float(rng.uniform(0.1, 1.0)) * scale for _ in range(8)), "process",
+                                        float(rng.uniform(1e-5, 1e-4)))
         else:
             values[f.name] = float(rng.uniform(0.1, 1.0)) * scale
     return RunMetrics(**values)

@@ -31,8 +31,14 @@ def short_campaign(path: Path, **changes):
     return campaign_from_dict(document, "test campaign")
 
 
+def _comparable(value):
+    """nan as a marker: a metric that is undefined in a run (no segment change outside the
+    bursts) is nan in every copy, and nan != nan."""
+    return "nan" if isinstance(value, float) and value != value else value
+
+
 def rows_without_wall(folder: Path) -> list[dict]:
-    return [{k: v for k, v in row.items() if k not in WALL}
+    return [{k: _comparable(v) for k, v in row.items() if k not in WALL}
             for row in pq.read_table(folder / "runs.parquet").to_pylist()]
 
 
@@ -57,7 +63,8 @@ def test_rows_are_the_library_runs(local_run) -> None:
     direct = flatten(run_one(cell.scenario, "h2", 2, None).metrics)
     row = next(r for r in rows if (r["cell"], r["seed"], r["controller"]) == (1, 2, "h2"))
     assert row["controllers.h2.Qy"] == 0.1
-    assert {k: v for k, v in direct.items() if k not in WALL} == {k: row[k] for k in direct if k not in WALL}
+    assert ({k: _comparable(v) for k, v in direct.items() if k not in WALL}
+            == {k: _comparable(row[k]) for k in direct if k not in WALL})
     summary = json.loads((folder / "summary.json").read_text())  # strict JSON: no NaN
     assert summary["cells"][0]["controllers"]["h2"]["n_completed"] == 2
 
