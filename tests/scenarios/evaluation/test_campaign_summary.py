@@ -105,6 +105,6 @@ def test_summary_counts_intervals_pairs_and_the_baseline_pairing() -> None:
     assert pair["n"] == 5 and pair["mean"] == pytest.approx(np.mean([h2[s] / 2 for s in range(1, 6)]))
     assert pair["a_lower_fraction"] == 0.0
     # the 'best' cell halves every error of its baseline: the claim holds on every seed
-    best = [v for k, v in summary["cells"][1]["claims"].items() if k.startswith("the_best")]
+    best = [v for k, v in summary["cells"][1]["claims"].items() if k == "best-settings"]
     assert len(best) == 1 and best[0]["holds_fraction"] == 1.0 and best[0]["n"] == 6
     assert all(math.isfinite(v) for v in best[0]["ci95"])
