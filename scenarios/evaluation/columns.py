@@ -37,6 +37,10 @@ UNITS: dict[str, str] = {
     "burst_oscillation": "Nm",
     "quiet_oscillation": "Nm",
     "wall_s": "",  # already named with its unit
+    "max_abs_torque": "Nm",
+    "saturated_fraction": "",     # a share of the steps
+    "saturation_bursts": "",      # a count
+    "longest_saturation_s": "",   # already named with its unit
 }
 # nested dataclass fields: one column per sub-field, named <field>_<sub-field>_<unit>
 NESTED_UNITS: dict[str, dict[str, str]] = {

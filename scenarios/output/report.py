@@ -22,7 +22,7 @@ def finite_or_none(value: object) -> object:
 def outcome_json(outcome: RunOutcome) -> dict:
     """One controller's entry of the JSON output."""
     m = outcome.metrics.as_dict()
-    return finite_or_none({**m, "recording": outcome.recording})
+    return finite_or_none({**m, "recording": outcome.recording, "simulated_robot": outcome.log.robot})
 
 
 def comparison_json(scenario: str, seed: int, outcomes: dict[str, RunOutcome],
@@ -38,21 +38,33 @@ UNITS = ("", "[mm]", "[mm]", "[mrad]", "[mm]", "[mm]", "[mm]", "[mm]", "[mrad]",
          "[N m]", "[N m/s]", "[s]", "")
 
 
-def _row(name: str, outcome: RunOutcome) -> tuple[str, ...]:
+SATURATION_HEADER = ("max |u|", "saturated", "longest")
+SATURATION_UNITS = ("[N m]", "[%]", "[s]")
+
+
+def _row(name: str, outcome: RunOutcome, saturating: bool) -> tuple[str, ...]:
     m, s = outcome.metrics, outcome.metrics.split
+    drives = (f"{m.max_abs_torque:.4f}", f"{m.saturated_fraction * 100:.1f}",
+              f"{m.longest_saturation_s:.2f}") if saturating else ()
     return (name, *(f"{m.rms_error[a] * 1e3:.4f}" for a in AXES), f"{m.max_position_error * 1e3:.4f}",
             f"{m.transients.excess * 1e3:.4f}", f"{s.lag_rms_position * 1e3:.4f}",
             f"{s.disturbance_rms_position * 1e3:.4f}", f"{s.disturbance_rms_angle * 1e3:.4f}",
             f"{s.disturbance_rms_torque:.4f}", f"{s.attenuation_ratio:.4f}",
-            f"{m.rms_torque:.4f}", f"{m.rms_torque_rate:.3f}", f"{m.wall_s:.2f}", m.status)
+            f"{m.rms_torque:.4f}", f"{m.rms_torque_rate:.3f}", *drives, f"{m.wall_s:.2f}", m.status)
 
 
 def table(outcomes: dict[str, RunOutcome]) -> str:
     """Columns: errors; 'transient' at segment changes minus the steady lag (metrics.Transients);
     the split: 'lag xy' (noise-free twin), 'dist xy', 'dist psi', 'dist u' (run minus twin) and
-    'z/w' (attenuation ratio RMS z_d / RMS w); 'nan' where the twin is off."""
-    rows = [HEADER, UNITS] + [_row(name, o) for name, o in outcomes.items()]
-    widths = [max(len(row[i]) for row in rows) for i in range(len(HEADER) - 1)]
+    'z/w' (attenuation ratio RMS z_d / RMS w), 'nan' where the twin is off; with a torque limit
+    also the largest applied torque, the share of steps saturated and the longest saturated
+    stretch."""
+    saturating = any(o.log.robot.get("torque_limit") is not None for o in outcomes.values())
+    extra = SATURATION_HEADER if saturating else ()
+    header = (*HEADER[:-2], *extra, *HEADER[-2:])
+    units = (*UNITS[:-2], *(SATURATION_UNITS if saturating else ()), *UNITS[-2:])
+    rows = [header, units] + [_row(name, o, saturating) for name, o in outcomes.items()]
+    widths = [max(len(row[i]) for row in rows) for i in range(len(header) - 1)]
     lines = []
     for row in rows:
         cells = [row[0].ljust(widths[0])] + [c.rjust(w) for c, w in zip(row[1:-1], widths[1:])]

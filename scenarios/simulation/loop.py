@@ -1,8 +1,12 @@
-"""The stepping loop: each Ts, read MuJoCo's state, add the measurement noise, call the
-controller, hold its torques over the physics substeps with the process disturbance (eq. 1,
-as a wrench pulse pair, :mod:`scenarios.simulation.process`) and the platform wrench.
+"""The stepping loop: each Ts, read MuJoCo's state, sense it (encoders, delay), add the
+measurement noise, call the controller, hold its torques over the physics substeps with the
+process disturbance (eq. 1, as a wrench pulse pair, :mod:`scenarios.simulation.process`) and
+the platform wrench.
 
-``simulate`` is a pure function of (scenario, controller, seed): the disturbances are drawn up front
+The MuJoCo robot is the scenario's simulated one (:mod:`scenarios.simulation.robot`: the
+``[plant]`` differences the controllers do not know, drives saturating at the torque limit);
+the torque the drives applied is logged beside the commanded one. ``simulate`` is a pure
+function of (scenario, controller, seed): the disturbances and the randomised robot are drawn up front
 from the seed, the plant is built fresh, and nothing global is touched. It never raises for
 a run that goes wrong: a divergence (non-finite state or torque, tracking error beyond the
 scenario's limits, a pose near a singularity) or a Ctrl-C ends the run early and the
@@ -17,11 +21,12 @@ import time
 import numpy as np
 
 from controllers import Controller
-from robot import MovingSlide, MujocoPlant
+from robot import MovingSlide
 from scenarios.definition.settings import Scenario
 from scenarios.definition.disturbances import STREAMS, draw_disturbances
 from scenarios.simulation.gains import design_loop
 from scenarios.simulation.process import WrenchRealisation
+from scenarios.simulation.robot import Sensor, build_plant, robot_description, simulated_slide
 from scenarios.simulation.runlog import RunLog
 from scenarios.definition.trajectory import ReferenceSamples
 
@@ -73,7 +78,8 @@ def simulate(
     slide: MovingSlide,
     reference: ReferenceSamples,
 ) -> RunLog:
-    """Run ``controller`` against MuJoCo over the scenario's reference."""
+    """Run ``controller`` against the scenario's simulated robot over its reference; ``slide``
+    is the controllers' (nominal) model, whose geometry the singularity check uses."""
     Ts = scenario.timing.Ts
     t = reference.t
     steps = t.size
@@ -82,13 +88,15 @@ def simulate(
     drawn = draw_disturbances(disturbance, t, seed, period,
                               lambda design: design_loop(scenario, design), Ts).samples
     measurement, process, wrench = (drawn[name] for name in STREAMS)
-    realisation = (WrenchRealisation(slide, disturbance.b_xw, Ts) if disturbance.process.active
+    robot = simulated_slide(scenario, seed)
+    # the pulse pair acts through the simulated robot's own M_y, so that w enters it as B_xw w;
+    # with a process disturbance the plant steps in halves of Ts
+    realisation = (WrenchRealisation(robot, disturbance.b_xw, Ts) if disturbance.process.active
                    else None)
-    # with a process disturbance the plant steps in halves of Ts (the wrench pulse pair)
-    plant = MujocoPlant(slide, control_period=Ts if realisation is None else Ts / 2,
-                        timestep=scenario.timing.physics_step,
-                        integrator=scenario.timing.integrator)
+    plant = build_plant(scenario, robot, halves=realisation is not None)
     plant.reset(reference.y[0], reference.yd[0])
+    sensor = Sensor(robot.differences, robot, Ts)
+    sensor.reset(reference.y[0])
     controller.reset()
     horizon = controller.horizon
     windows = padded_reference(reference.y, horizon)
@@ -97,6 +105,7 @@ def simulate(
     yd_log = np.full((steps, 3), np.nan)
     measured = np.full((steps, 6), np.nan)
     u_log = np.full((steps, 4), np.nan)
+    applied = np.full((steps, 4), np.nan)
     violation = np.full(steps, np.nan)
     pulses = np.zeros((steps, 2, 3))
     extras: dict[str, list[float]] = {}
@@ -107,7 +116,7 @@ def simulate(
         for k in range(steps):
             y, yd = plant.state()
             x = np.concatenate((y, yd))
-            x_meas = x + measurement[k]
+            x_meas = sensor.measure(plant, x) + measurement[k]
             r = windows[k:k + horizon + 1]
             u = controller.step(x_meas, r)
             y_log[k], yd_log[k], measured[k], u_log[k] = y, yd, x_meas, u
@@ -125,6 +134,7 @@ def simulate(
                 pulses[k] = realisation.wrenches(y, yd, u, process[k])
                 plant.step(u, platform_wrench=pulses[k, 0] + wrench[k])
                 plant.step(u, platform_wrench=pulses[k, 1] + wrench[k])
+            applied[k] = plant.applied_torque
             violation[k] = plant.loop_violation()
         else:
             k = steps
@@ -154,6 +164,9 @@ def simulate(
                                         zip(disturbance.channels(name), disturbance.units(name)))
                             for name in disturbance.active()},
         process_wrench=pulses[:done],
+        applied=applied[:done],
+        torque_limit=scenario.robot.torque_limit,
+        robot=robot_description(scenario, robot),
         loop_violation=violation[:done],
         marks=reference.marks,
         noise_windows=disturbance.bursts(float(t[-1]) + Ts, period),

@@ -9,9 +9,10 @@ Streams, each with its own channels and units:
   (:mod:`scenarios.simulation.process`);
 - ``wrench``: a platform wrench (Fx, Fy, Mz) in N, N, N m held over each Ts.
 
-Every stream draws from its own generator, ``numpy.random.SeedSequence(seed).spawn`` in the
-fixed order of ``STREAMS``: switching one stream on or off, or changing its kind, leaves the
-others' samples unchanged. All samples are drawn before the run (a run is a pure function of
+Every stream draws from its own generator, a child of ``numpy.random.SeedSequence(seed).spawn``
+at the fixed index ``SPAWN_KEYS[stream]`` (index 1 is the randomised robot's,
+``scenarios.simulation.robot.PLANT_STREAM``): switching one stream on or off, or changing its
+kind, leaves the others' samples unchanged. All samples are drawn before the run (a run is a pure function of
 its seed, whatever the controller does).
 """
 
@@ -29,6 +30,7 @@ STATE_UNITS = ("m", "m", "rad", "m/s", "m/s", "rad/s")
 WRENCH_CHANNELS = ("Fx", "Fy", "Mz")
 WRENCH_UNITS = ("N", "N", "N m")
 STREAMS = ("measurement", "process", "wrench")
+SPAWN_KEYS = {"measurement": 0, "process": 2, "wrench": 3}  # 1: the randomised robot's stream
 PAPER_WINDOWS = ((2.2, 3.2), (4.2, 5.2), (6.2, 7.2))
 
 
@@ -101,7 +103,9 @@ def draw_disturbances(settings: Disturbances, t: np.ndarray, seed: int, period: 
     """All streams' samples at the step times ``t`` (traversals of ``period`` s), each from its
     own child of ``SeedSequence(seed)``; ``loop_of`` gives a design's closed loop (worst case)."""
     samples, levels = {}, {}
-    for name, child in zip(STREAMS, np.random.SeedSequence(seed).spawn(len(STREAMS))):
+    children = np.random.SeedSequence(seed).spawn(max(SPAWN_KEYS.values()) + 1)
+    for name in STREAMS:
+        child = children[SPAWN_KEYS[name]]
         stream: StreamSettings = getattr(settings, name)
         channels = len(settings.channels(name))
         level = stream.level(t, period)

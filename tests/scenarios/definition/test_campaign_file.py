@@ -55,7 +55,8 @@ def test_digest_depends_on_settings_not_on_names() -> None:
 
 
 @pytest.mark.parametrize("document, message", [
-    ({"grid": {"plant.nothing": [1.0]}}, "'plant.nothing' is not a scenario field: the scenario has no 'plant'"),
+    ({"grid": {"plant.nothing": [1.0]}}, "'plant.nothing' is not a scenario field: plant has no 'nothing'"),
+    ({"grid": {"robots.mass": [1.0]}}, "'robots.mass' is not a scenario field: the scenario has no 'robots'"),
     ({"grid": {"disturbance.measurement.sdt": [1.0]}}, "did you mean 'std'"),
     ({"grid": {"disturbance": [1.0]}}, "'disturbance' is a table; name one of its fields"),
     ({"grid": {"disturbance.measurement.std.x": [1.0]}}, "disturbance.measurement.std is a value, not a table"),

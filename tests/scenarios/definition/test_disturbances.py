@@ -26,7 +26,7 @@ def test_streams_are_seeded_independently_and_amplified_in_windows():
     # measurement noise as it was, and it equals the first child's standard normals
     alone = draw_disturbances(_paper(), T, 7, PERIOD).samples
     assert np.array_equal(alone["measurement"], a["measurement"]) and not alone["wrench"].any()
-    child = np.random.SeedSequence(7).spawn(3)[0]
+    child = np.random.SeedSequence(7).spawn(4)[0]   # measurement: child 0 (1 is the robot's)
     level = draw_disturbances(settings, T, 7, PERIOD).level["measurement"]
     expected = np.random.default_rng(child).standard_normal((T.size, 6)) * 5e-5 * level[:, None]
     assert np.array_equal(a["measurement"], expected)
