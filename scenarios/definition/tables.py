@@ -118,8 +118,11 @@ def _over_default(value: Any, default: Any) -> Any:
         return value
     if value.get("kind", getattr(default, "kind", None)) != getattr(default, "kind", None):
         return value
+    # only what the field's default sets apart from its class's own defaults (the rest the
+    # class fills in itself, and the finite-value net then sees only what a file wrote)
     base = {f.name: getattr(default, f.name) for f in dataclasses.fields(default)
-            if f.init and not dataclasses.is_dataclass(getattr(default, f.name))}
+            if f.init and getattr(default, f.name) != f.default
+            and not dataclasses.is_dataclass(getattr(default, f.name))}
     return {**base, **value}
 
 

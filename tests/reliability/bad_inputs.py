@@ -43,7 +43,7 @@ class BadInput:
 CASES: tuple[BadInput, ...] = (
     # scenario name or file
     BadInput("unknown-name", ("unknown scenario 'paper-bst'", "did you mean 'paper-best'",
-                              "shipped: anisotropic-worst-case, paper-best, paper-identical, process-white"),
+                              "shipped: anisotropic-worst-case, paper-best, paper-identical, payload-heavy, payload-light, process-white, saturated"),
              argv=("run", "paper-bst", "--controller", "h2")),
     BadInput("missing-file", ("scenario file", "missing.toml'", "does not exist"),
              argv=("run", "{tmp}/missing.toml", "--controller", "h2")),

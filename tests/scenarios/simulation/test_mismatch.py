@@ -27,7 +27,7 @@ from scenarios.simulation.loop import simulate
 from scenarios.simulation.robot import drawn_differences, simulated_mjcf
 
 SHORT = {"trajectory": {"rest": 0.25, "motion": 4.0, "ramp": 1.0},
-         "noise": {"windows": [[1.5, 2.5]]}}
+         "disturbance": {"measurement": {"windows": [[1.5, 2.5]]}}}
 
 
 def short(name: str = "short", **tables) -> object:
@@ -37,7 +37,7 @@ def short(name: str = "short", **tables) -> object:
 
 def quiet(**tables) -> object:
     """Without measurement noise: the measured state is exactly the sensed one."""
-    return short(noise={"measurement_std": 0.0, "windows": []},
+    return short(disturbance={"measurement": {"std": 0.0, "windows": []}},
                  controllers={"mpc-tuned": {"nominal_error_std": 7e-5}}, **tables)
 
 
