@@ -117,7 +117,7 @@ def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None, *,
     split = NO_SPLIT
     if twin and scenario.disturbance.active() and log.status != "interrupted":
         entry = scenario.controllers.entry(controller)
-        split = error_split(log, noise_free_twin(scenario, controller, gains), entry.Qy, entry.Qu)
+        split = error_split(log, noise_free_twin(scenario, controller, gains, seed), entry.Qy, entry.Qu)
     outcome = RunOutcome(controller=controller, metrics=run_metrics(log, split), recording=recording,
                          log=log)
     if pending and log.status != "interrupted":

@@ -58,9 +58,16 @@ def twin_scenario(scenario: Scenario, controller: str = "mpc-tuned") -> Scenario
                                disturbance=scenario.disturbance.off(), controllers=controllers)
 
 
-def twin_key(scenario: Scenario, controller: str) -> str:
-    """Hash of the resolved, disturbance-free scenario and the controller's name."""
-    text = f"v{TWIN_VERSION}:{controller}:{twin_scenario(scenario, controller)!r}"
+def twin_seed(scenario: Scenario, seed: int) -> int:
+    """The seed a twin runs with: the run's when the robot is randomised per seed (``[plant]
+    randomise``: the twin must be the same robot), else 0 (nothing else draws from it)."""
+    return seed if scenario.plant.randomise else 0
+
+
+def twin_key(scenario: Scenario, controller: str, seed: int = 0) -> str:
+    """Hash of the resolved, disturbance-free scenario, the controller's name and the twin's
+    seed (:func:`twin_seed`)."""
+    text = f"v{TWIN_VERSION}:{controller}:{twin_seed(scenario, seed)}:{twin_scenario(scenario, controller)!r}"
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
@@ -76,10 +83,11 @@ def _load(path) -> Twin | None:
         return None  # missing or unreadable: simulate again
 
 
-def noise_free_twin(scenario: Scenario, controller: str, gains: SynthesisResult | None = None) -> Twin:
-    """The twin of (scenario, controller), from memory, the disk cache or a fresh run (a static
-    controller with ``gains`` when the caller has them, as ``build_controller``)."""
-    key = twin_key(scenario, controller)
+def noise_free_twin(scenario: Scenario, controller: str, gains: SynthesisResult | None = None,
+                    seed: int = 0) -> Twin:
+    """The twin of (scenario, controller) for a run with ``seed``, from memory, the disk cache or
+    a fresh run (a static controller with ``gains`` when the caller has them)."""
+    key = twin_key(scenario, controller, seed)
     if key in _MEMORY:
         return _MEMORY[key]
     folder = cache_dir()
@@ -87,8 +95,8 @@ def noise_free_twin(scenario: Scenario, controller: str, gains: SynthesisResult 
     twin = _load(path) if path is not None and path.is_file() else None
     if twin is None:
         quiet = twin_scenario(scenario, controller)
-        slide = MovingSlide(quiet.robot)
-        log = simulate(quiet, build_controller(controller, quiet, slide, gains), 0, slide,
+        slide = MovingSlide(quiet.robot.parameters)
+        log = simulate(quiet, build_controller(controller, quiet, slide, gains), twin_seed(scenario, seed), slide,
                        scenario_reference(quiet))
         twin = Twin(y=log.y, yd=log.yd, u=log.u, status=log.status)
         if path is not None and log.status != "interrupted":

@@ -26,7 +26,7 @@ def test_twin_is_the_noise_free_run_and_is_cached(tmp_path, monkeypatch):
     scenario = load_scenario("paper-identical")
     quiet = twin_module.twin_scenario(scenario)
     assert quiet.disturbance.active() == () and quiet.controllers.mpc_tuned.nominal_error_std > 0
-    slide = MovingSlide(quiet.robot)
+    slide = MovingSlide(quiet.robot.parameters)
     direct = simulate(quiet, build_controller("h2", quiet, slide), 5, slide, scenario_reference(quiet))
     twin_module._MEMORY.clear()
     first = twin_module.noise_free_twin(scenario, "h2")
@@ -46,6 +46,11 @@ def test_twin_is_the_noise_free_run_and_is_cached(tmp_path, monkeypatch):
     assert twin_module.twin_key(dataclasses.replace(scenario, controllers=tuned), "mpc-tuned") \
         == twin_module.twin_key(scenario, "mpc-tuned")
     assert twin_module.twin_key(scenario, "hinf") != twin_module.twin_key(scenario, "h2")
+    # a robot randomised per seed: the twin is that seed's robot
+    assert twin_module.twin_seed(scenario, 7) == 0 and twin_module.twin_key(scenario, "h2", 7) == twin_module.twin_key(scenario, "h2")
+    randomised = load_scenario("payload-light")
+    if randomised.plant.randomise:
+        assert twin_module.twin_seed(randomised, 7) == 7
 
 
 def test_split_adds_up_and_matches_the_linear_power_gain():
