@@ -48,9 +48,10 @@ def test_twin_is_the_noise_free_run_and_is_cached(tmp_path, monkeypatch):
     assert twin_module.twin_key(scenario, "hinf") != twin_module.twin_key(scenario, "h2")
     # a robot randomised per seed: the twin is that seed's robot
     assert twin_module.twin_seed(scenario, 7) == 0 and twin_module.twin_key(scenario, "h2", 7) == twin_module.twin_key(scenario, "h2")
-    randomised = load_scenario("payload-light")
-    if randomised.plant.randomise:
-        assert twin_module.twin_seed(randomised, 7) == 7
+    randomised = dataclasses.replace(scenario, plant=dataclasses.replace(
+        scenario.plant, payload_mass=0.1, randomise={"payload_mass": 0.2}))
+    assert twin_module.twin_seed(randomised, 7) == 7
+    assert twin_module.twin_key(randomised, "h2", 7) != twin_module.twin_key(randomised, "h2", 8)
 
 
 def test_split_adds_up_and_matches_the_linear_power_gain():
