@@ -35,8 +35,8 @@ def synthetic_run(steps: int = 900, seed: int = 0, status: str = "completed") ->
     log = RunLog(
         scenario="synthetic", controller="mpc", seed=seed, Ts=TS, t=t, reference=reference, y=y,
         yd=rng.standard_normal((steps, 3)), measured=rng.standard_normal((steps, 6)),
-        u=(u := rng.standard_normal((steps, 4))), applied=u, loop_violation=1e-9 * rng.random(steps),
-        disturbances={"measurement": measurement},
+        u=(u := rng.standard_normal((steps, 4))), applied=u,
+        loop_violation=1e-9 * rng.random(steps), disturbances={"measurement": measurement},
         marks=MARKS, noise_windows=NOISE_WINDOWS, status=status, wall_s=1.0,
         extras={"q_y": 0.05 + 0.01 * rng.random(steps)},
     )
@@ -67,7 +67,8 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() if args.out is None else contextlib.nullcontext(args.out) as directory:
         seconds, size = measure(args.steps, args.repeats, Path(directory))
-    print(f"{args.steps} steps: write {seconds * 1e3:.1f} ms (median of {args.repeats}), {size} bytes ({size / 1024:.1f} KiB)")
+    print(f"{args.steps} steps: write {seconds * 1e3:.1f} ms (median of {args.repeats}), "
+          f"{size} bytes ({size / 1024:.1f} KiB)")
 
 
 if __name__ == "__main__":

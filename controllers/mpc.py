@@ -34,14 +34,16 @@ Options beyond the paper (all off by default, which leaves every result bit-iden
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Callable, Union
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.linalg import lapack
 
 from controllers.base import NU, NX, NY, check_step_inputs
 from controllers.horizon_qp import HorizonQP, ToeplitzTranspose, block_toeplitz
+from moving_slide.checks import square_root_weight
+from moving_slide.errors import BadInput, SingularMatrixError, StateError
 from robot.kinematics import all_finite
 
 Linearise = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -53,69 +55,57 @@ the discrete map at (x_k, u_{k-1}) and its value F(x_k, u_{k-1}) (robot.jacobian
 
 MODELS = ("sdc", "jacobian")
 
-Weight = Union[float, tuple[tuple[float, ...], ...]]
+Weight = float | tuple[tuple[float, ...], ...]
 """A square-root weight of eq. 9: q (meaning q I) or a symmetric positive-definite matrix."""
 
 
-def square_root_weight(field: str, value: object, size: int) -> Weight:
-    """Validate a square-root weight: a finite q > 0 or a symmetric positive-definite (size, size)."""
-    allowed = f"must be a finite scalar > 0 or a symmetric positive-definite ({size}, {size}) matrix"
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{field} = {value!r}: {allowed}") from None
-    if arr.ndim == 0:
-        q = float(arr)
-        if not (math.isfinite(q) and q > 0.0):
-            raise ValueError(f"{field} = {value!r}: {allowed}")
-        return q
-    if (
-        arr.shape != (size, size)
-        or not np.isfinite(arr).all()
-        or not np.allclose(arr, arr.T, rtol=1e-12, atol=0.0)
-        or np.linalg.eigvalsh(arr).min() <= 0.0
-    ):
-        raise ValueError(f"{field} = {arr.tolist()!r}: {allowed}")
-    return tuple(tuple(float(v) for v in row) for row in arr)
+def _weight(field: str, value: object, size: int) -> Weight:
+    """The square-root weight rule shared with synthesis (moving_slide.checks), stored
+    hashable: a float, or the matrix as a tuple of rows."""
+    weight = square_root_weight(field, value, size)
+    return weight if isinstance(weight, float) else tuple(tuple(float(v) for v in row) for row in weight)
 
 
 @dataclass(frozen=True)
 class MPCSettings:
     """Predictive controller settings; the defaults are the paper's identical settings (V-B)."""
 
-    Ts: float = 0.01           # sampling period [s] of the model returned by `linearise`
+    # sampling period [s] of the model returned by `linearise`; in a scenario, timing.Ts
+    # (a scenario file does not set it in [controllers.NAME])
+    Ts: float = field(default=0.01, metadata={"from": "timing.Ts"})
     horizon: int = 10          # prediction horizon Np >= 1
     Qy: Weight = 0.05          # square-root output weight Q_y (eq. 9)
     Qu: Weight = 1e-4          # square-root input weight Q_u (eq. 9)
     preview: bool = False      # True: R_{k+1} = (r_{k+1}, ..., r_{k+Np}); False: r_{k+j} = r_{k+1}
     constrained: bool = False  # True: solve the box / rate constrained horizon QP (horizon_qp)
-    torque_limit: float | tuple[float, ...] | None = None       # |u_i| bound [N m], one or one per drive
-    torque_rate_limit: float | tuple[float, ...] | None = None  # |u_k - u_{k-1}| / Ts bound [N m/s]
+    # |u_i| bound [N m], one or one per drive; in a scenario, robot.torque_limit (known to both)
+    torque_limit: float | tuple[float, ...] | None = field(default=None, metadata={"from": "robot.torque_limit"})
+    # |u_k - u_{k-1}| / Ts bound [N m/s]; in a scenario, robot.torque_rate_limit
+    torque_rate_limit: float | tuple[float, ...] | None = field(default=None,
+                                                                metadata={"from": "robot.torque_rate_limit"})
     model: str = "sdc"         # "sdc": eqs. 37-38; "jacobian": exact discrete Jacobian (robot.jacobian)
 
     def __post_init__(self) -> None:
         if isinstance(self.Ts, bool) or not isinstance(self.Ts, (int, float)) or not (
             math.isfinite(self.Ts) and self.Ts > 0.0
         ):
-            raise ValueError(f"MPCSettings.Ts = {self.Ts!r}: must be a finite number > 0 [s]")
+            raise BadInput(f"MPCSettings.Ts = {self.Ts!r}: must be a finite number > 0 [s]")
         if isinstance(self.horizon, bool) or not isinstance(self.horizon, (int, np.integer)) or self.horizon < 1:
-            raise ValueError(f"MPCSettings.horizon = {self.horizon!r}: must be an integer >= 1")
+            raise BadInput(f"MPCSettings.horizon = {self.horizon!r}: must be an integer >= 1")
         if not isinstance(self.preview, (bool, np.bool_)):
-            raise ValueError(f"MPCSettings.preview = {self.preview!r}: must be True or False")
+            raise BadInput(f"MPCSettings.preview = {self.preview!r}: must be True or False")
         object.__setattr__(self, "Ts", float(self.Ts))
         object.__setattr__(self, "horizon", int(self.horizon))
         object.__setattr__(self, "preview", bool(self.preview))
-        object.__setattr__(self, "Qy", square_root_weight("MPCSettings.Qy", self.Qy, NY))
-        object.__setattr__(self, "Qu", square_root_weight("MPCSettings.Qu", self.Qu, NU))
+        object.__setattr__(self, "Qy", _weight(f"{type(self).__name__}.Qy", self.Qy, NY))
+        object.__setattr__(self, "Qu", _weight(f"{type(self).__name__}.Qu", self.Qu, NU))
         if not isinstance(self.constrained, (bool, np.bool_)):
-            raise ValueError(f"MPCSettings.constrained = {self.constrained!r}: must be True or False")
+            raise BadInput(f"MPCSettings.constrained = {self.constrained!r}: must be True or False")
         object.__setattr__(self, "constrained", bool(self.constrained))
         for name in ("torque_limit", "torque_rate_limit"):
             object.__setattr__(self, name, _per_drive(f"MPCSettings.{name}", getattr(self, name)))
-        if self.constrained and self.torque_limit is None and self.torque_rate_limit is None:
-            raise ValueError("MPCSettings.constrained = True: needs torque_limit or torque_rate_limit (both None)")
         if self.model not in MODELS:
-            raise ValueError(f"MPCSettings.model = {self.model!r}: must be one of {list(MODELS)}")
+            raise BadInput(f"MPCSettings.model = {self.model!r}: must be one of {list(MODELS)}")
 
 
 def _per_drive(field: str, value: object) -> tuple[float, ...] | None:
@@ -124,13 +114,13 @@ def _per_drive(field: str, value: object) -> tuple[float, ...] | None:
         return None
     allowed = f"must be None, a finite number > 0 or {NU} of them (one per drive)"
     if isinstance(value, (bool, str)):
-        raise ValueError(f"{field} = {value!r}: {allowed}")
+        raise BadInput(f"{field} = {value!r}: {allowed}")
     try:
         arr = np.broadcast_to(np.asarray(value, dtype=float), (NU,))
     except (TypeError, ValueError):
-        raise ValueError(f"{field} = {value!r}: {allowed}") from None
+        raise BadInput(f"{field} = {value!r}: {allowed}") from None
     if np.ndim(value) > 1 or not (np.isfinite(arr).all() and (arr > 0.0).all()):
-        raise ValueError(f"{field} = {value!r}: {allowed}")
+        raise BadInput(f"{field} = {value!r}: {allowed}")
     return tuple(float(v) for v in arr)
 
 
@@ -197,7 +187,7 @@ class _DualNormal:
         S.flat[::S.shape[0] + 1] += 1.0
         R, info = lapack.dpotrf(S.T, lower=0, clean=0, overwrite_a=1)   # S.T: Fortran view, no copy
         if info != 0:
-            raise np.linalg.LinAlgError(f"Cholesky factorisation of the MPC normal matrix failed (info={info})")
+            raise SingularMatrixError(f"Cholesky factorisation of the MPC normal matrix failed (info={info})")
         return R
 
     @staticmethod
@@ -205,7 +195,7 @@ class _DualNormal:
         """S^-1 rhs by the triangular solve pair R' R."""
         z, info = lapack.dpotrs(R, rhs, lower=0)
         if info != 0:
-            raise np.linalg.LinAlgError(f"triangular solve with the MPC normal matrix failed (info={info})")
+            raise SingularMatrixError(f"triangular solve with the MPC normal matrix failed (info={info})")
         return z
 
 
@@ -213,18 +203,41 @@ def _check_model(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float)
     if A.shape != (NX, NX) or B.shape != (NX, NU) or not (all_finite(A) and all_finite(B)):
-        raise ValueError(f"model (A, B) has shapes ({A.shape}, {B.shape}): must be finite ({NX}, {NX}), ({NX}, {NU})")
+        error = BadInput if A.shape != (NX, NX) or B.shape != (NX, NU) else StateError
+        raise error(f"model (A, B) has shapes ({A.shape}, {B.shape}): must be finite ({NX}, {NX}), ({NX}, {NU})")
     return A, B
 
 
 class MPC:
     """Predictive controller re-linearised at the measured state every step (eqs. 15-19, 37-38).
 
-    ``linearise`` is a :data:`Linearise` for ``model = "sdc"`` and an :data:`AffineLinearise`
-    for ``model = "jacobian"``.
+    Parameters
+    ----------
+    settings : MPCSettings
+        Horizon Np, square-root weights Q_y, Q_u, reference preview (ERRATA 10), Ts, and the
+        options beyond the paper (constraints, the model).
+    linearise : callable
+        A :data:`Linearise` ``(y, y') -> (A_k, B_k)`` for ``model = "sdc"``, e.g.
+        ``lambda y, yd: slide.discrete_model(y, yd, Ts)``; an :data:`AffineLinearise` for
+        ``model = "jacobian"``.
+    name : str
+        Shown in logs and tables.
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from robot import MovingSlide
+    >>> slide = MovingSlide()
+    >>> mpc = MPC(MPCSettings(horizon=10, preview=True),
+    ...           lambda y, yd: slide.discrete_model(y, yd, 0.01))
+    >>> r = np.tile([0.001, 0.0, 0.0], (mpc.horizon + 1, 1))   # hold 1 mm to the right
+    >>> u = mpc.step(np.zeros(6), r)                          # x = (y, y') measured
+    >>> A, B = slide.discrete_model(np.zeros(3), np.zeros(3), 0.01)
+    >>> u.shape, bool((B @ u)[3] > 0)                         # it pushes towards +x
+    ((4,), True)
+
+    With the torques bounded (a QP, solved only when the closed form breaks a bound):
+
     >>> import numpy as np
     >>> from synthesis.plant import PAPER_A, PAPER_B
     >>> s = MPCSettings(horizon=10, constrained=True, torque_limit=0.5)
@@ -242,6 +255,9 @@ class MPC:
         self._normal = _DualNormal(settings.horizon)
         self._qp = None
         if settings.constrained:
+            if settings.torque_limit is None and settings.torque_rate_limit is None:
+                raise BadInput(f"{name}: constrained = True needs a torque_limit or a torque_rate_limit "
+                               "(both None)")
             rate = None if settings.torque_rate_limit is None else np.array(settings.torque_rate_limit) * settings.Ts
             limit = None if settings.torque_limit is None else np.array(settings.torque_limit)
             self._qp = HorizonQP(settings.horizon, limit, rate)
@@ -292,7 +308,8 @@ class MPC:
         A, B = _check_model(A, B)
         x_next = np.asarray(x_next, dtype=float)
         if x_next.shape != (NX,) or not all_finite(x_next):
-            raise ValueError(f"model x_(k+1) has shape {x_next.shape}: must be a finite ({NX},) state")
+            error = BadInput if x_next.shape != (NX,) else StateError
+            raise error(f"model x_(k+1) has shape {x_next.shape}: must be a finite ({NX},) state")
         return A, B, x_next - A @ x - B @ self._u_prev
 
     def solve(self, A: np.ndarray, B: np.ndarray, x: np.ndarray, r: np.ndarray,

@@ -21,35 +21,47 @@ turn the weight away from the axes.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from controllers.base import NY
 from controllers.mpc import MPC, Linearise, MPCSettings
+from moving_slide.errors import BadInput
 
 
-def measurement_noise_error_std(noise_std: float, A: np.ndarray) -> float:
-    """RMS std of e_k = y_k - yhat_k caused by white measurement noise of std sigma on every state.
+def measurement_noise_error_std(noise_std: float | Sequence[float], A: np.ndarray) -> float:
+    """RMS std of e_k = y_k - yhat_k caused by white measurement noise n_k (ERRATA 11).
 
-    e_k = C n_k - C A n_{k-1} (exact model), so C_y = sigma^2 (I + C A A' C'); for the
-    near-double integrator of eq. 39 this is about sigma sqrt(2 + Ts^2).
+    e_k = C n_k - C A n_{k-1} (exact model). With one std sigma on every state,
+    C_y = sigma^2 (I + C A A' C'); for the near-double integrator of eq. 39 this is about
+    sigma sqrt(2 + Ts^2). With one std sigma_j per state, the RMS over the three outputs of
+    sqrt(sigma_i^2 + sum_j (C A)_ij^2 sigma_j^2).
     """
     CA = np.asarray(A, dtype=float)[:NY]
-    return float(noise_std * math.sqrt(1.0 + np.mean(np.sum(CA**2, axis=1))))
+    if isinstance(noise_std, (int, float)):
+        return float(noise_std * math.sqrt(1.0 + np.mean(np.sum(CA**2, axis=1))))
+    sigma = np.asarray(noise_std, dtype=float)
+    return float(np.sqrt(np.mean(sigma[:NY] ** 2 + (CA**2) @ sigma**2)))
 
 
 WEIGHT_LAWS = {"sqrt": 0.5, "eq22": 1.0}   # Q_y = q_nom (sigma_nom^2 C_y^-1)^power
 COVARIANCES = ("diagonal", "full")
 
+PAPER_MEASUREMENT_STD = 5e-5
+"""The paper's measurement noise std on each state (V-B)."""
+
 
 @dataclass(frozen=True)
-class TunedMPCSettings:
-    """Online tuning of Q_y; the nominal weight q_y_nominal is the (scalar) mpc.Qy."""
+class TunedMPCSettings(MPCSettings):
+    """The predictive controller's settings (the 'best' MPC of V-B also sets preview=True,
+    ERRATA 10) and its online tuning of Q_y; the nominal weight q_y_nominal is the scalar Qy."""
 
-    mpc: MPCSettings = MPCSettings()  # the 'best' MPC of V-B also sets preview=True (ERRATA 10)
-    # sigma_nom of e_k: the paper's measurement noise 5e-5 (V-B) through the near-double integrator
-    nominal_error_std: float = 5e-5 * math.sqrt(2.0 + 0.01**2)
+    # sigma_nom of e_k giving Qy; None: derived, in a scenario from its measurement noise
+    # through the averaged model (ERRATA 11), alone from the paper's noise through the
+    # near-double integrator, PAPER_MEASUREMENT_STD sqrt(2 + Ts^2)
+    nominal_error_std: float | None = None
     forgetting: float = 0.95        # lam in (0, 1): memory of about 1 / (1 - lam) = 20 steps
     q_y_min: float = 0.005          # lower element bound of Q_y (eq. 21): q_nom / 10
     q_y_max: float = 0.1            # upper element bound of Q_y (eq. 21): 2 q_nom
@@ -57,39 +69,48 @@ class TunedMPCSettings:
     covariance: str = "diagonal"    # "diagonal" or "full" estimate of C_y
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.weight_law not in WEIGHT_LAWS:
-            raise ValueError(f"TunedMPCSettings.weight_law = {self.weight_law!r}: must be one of "
-                             f"{', '.join(WEIGHT_LAWS)}")
+            raise BadInput(f"TunedMPCSettings.weight_law = {self.weight_law!r}: must be one of "
+                           f"{', '.join(WEIGHT_LAWS)}")
         if self.covariance not in COVARIANCES:
-            raise ValueError(f"TunedMPCSettings.covariance = {self.covariance!r}: must be one of "
-                             f"{', '.join(COVARIANCES)}")
-        if not isinstance(self.mpc, MPCSettings):
-            raise ValueError(f"TunedMPCSettings.mpc = {self.mpc!r}: must be an MPCSettings")
-        if not isinstance(self.mpc.Qy, float):
-            raise ValueError(f"TunedMPCSettings.mpc.Qy = {self.mpc.Qy!r}: must be a scalar q_y_nominal > 0")
+            raise BadInput(f"TunedMPCSettings.covariance = {self.covariance!r}: must be one of "
+                           f"{', '.join(COVARIANCES)}")
+        if not isinstance(self.Qy, float):
+            raise BadInput(f"TunedMPCSettings.Qy = {self.Qy!r}: must be a scalar q_y_nominal > 0")
         for name in ("nominal_error_std", "forgetting", "q_y_min", "q_y_max"):
             value = getattr(self, name)
+            if name == "nominal_error_std" and value is None:
+                continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"TunedMPCSettings.{name} = {value!r}: must be a finite number")
+                raise BadInput(f"TunedMPCSettings.{name} = {value!r}: must be a finite number")
             object.__setattr__(self, name, float(value))
-        if self.nominal_error_std <= 0.0:
-            raise ValueError(f"TunedMPCSettings.nominal_error_std = {self.nominal_error_std!r}: must be > 0")
+        if self.nominal_error_std is not None and self.nominal_error_std <= 0.0:
+            raise BadInput(f"TunedMPCSettings.nominal_error_std = {self.nominal_error_std!r}: must be > 0")
         if not 0.0 < self.forgetting < 1.0:
-            raise ValueError(f"TunedMPCSettings.forgetting = {self.forgetting!r}: must lie in (0, 1)")
+            raise BadInput(f"TunedMPCSettings.forgetting = {self.forgetting!r}: must lie in (0, 1)")
         if not 0.0 < self.q_y_min < self.q_y_max:
-            raise ValueError(
+            raise BadInput(
                 f"TunedMPCSettings.q_y_min, q_y_max = {self.q_y_min!r}, {self.q_y_max!r}: "
                 "must satisfy 0 < q_y_min < q_y_max"
             )
         if not self.q_y_min <= self.q_y_nominal <= self.q_y_max:
-            raise ValueError(
-                f"TunedMPCSettings.mpc.Qy = {self.q_y_nominal!r}: must lie in "
+            raise BadInput(
+                f"TunedMPCSettings.Qy = {self.q_y_nominal!r}: must lie in "
                 f"[q_y_min, q_y_max] = [{self.q_y_min}, {self.q_y_max}]"
             )
 
     @property
     def q_y_nominal(self) -> float:
-        return float(self.mpc.Qy)
+        return float(self.Qy)
+
+    @property
+    def nominal(self) -> float:
+        """sigma_nom: ``nominal_error_std``, or the paper's noise through the near-double
+        integrator, PAPER_MEASUREMENT_STD sqrt(2 + Ts^2), when it is None."""
+        if self.nominal_error_std is not None:
+            return self.nominal_error_std
+        return PAPER_MEASUREMENT_STD * math.sqrt(2.0 + self.Ts**2)
 
 
 class TunedMPC(MPC):
@@ -99,14 +120,15 @@ class TunedMPC(MPC):
     """
 
     def __init__(self, settings: TunedMPCSettings, linearise: Linearise, name: str = "tuned MPC") -> None:
-        super().__init__(settings.mpc, linearise, name)
+        super().__init__(settings, linearise, name)
         self.tuning = settings
+        self.nominal_error_std = settings.nominal
         self.reset()
 
     def reset(self) -> None:
         super().reset()
-        self._variance = np.full(NY, self.tuning.nominal_error_std**2)   # diagonal of C_y
-        self._covariance = np.eye(NY) * self.tuning.nominal_error_std**2  # full C_y ("full")
+        self._variance = np.full(NY, self.nominal_error_std**2)          # diagonal of C_y
+        self._covariance = np.eye(NY) * self.nominal_error_std**2        # full C_y ("full")
         self._q = np.full(NY, self.tuning.q_y_nominal)
         self._Q = np.eye(NY) * self.tuning.q_y_nominal                    # full Q_y ("full")
         self._predicted: np.ndarray | None = None                         # yhat_k from step k-1
@@ -132,7 +154,7 @@ class TunedMPC(MPC):
             return
         lam = t.forgetting
         variance = [lam * c + (1.0 - lam) * (e * e) for c, e in zip(self._variance.tolist(), error.tolist())]
-        scale = t.q_y_nominal * t.nominal_error_std
+        scale = t.q_y_nominal * self.nominal_error_std
         q = [min(max(scale / math.sqrt(c), t.q_y_min), t.q_y_max) if c != 0.0 else t.q_y_max for c in variance]
         self._variance, self._q = np.array(variance), np.array(q)
 
@@ -141,7 +163,7 @@ class TunedMPC(MPC):
         the full C_y, eigenvalues clipped to [q_y_min, q_y_max] (a zero variance: q_y_max)."""
         t = self.tuning
         lam, power = t.forgetting, WEIGHT_LAWS[t.weight_law]
-        scale = t.nominal_error_std**2
+        scale = self.nominal_error_std**2
 
         def law(c: np.ndarray) -> np.ndarray:
             with np.errstate(divide="ignore"):

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from moving_slide.errors import BadInput
 from robot.differences import NO_DIFFERENCES, PlantDifferences
 from robot.kinematics import CRANKS, ELBOWS, Kinematics
 from robot.parameters import N_CHAINS, LinkInertia, SlideParameters
@@ -47,9 +48,9 @@ def build_mjcf(params: SlideParameters, timestep: float = 1e-3,
     True
     """
     if not 0.0 < timestep <= 0.01:
-        raise ValueError(f"timestep = {timestep!r}: must lie in (0, 0.01] s")
+        raise BadInput(f"timestep = {timestep!r}: must lie in (0, 0.01] s")
     if integrator not in MJCF_INTEGRATORS:
-        raise ValueError(f"integrator = {integrator!r}: must be one of {sorted(MJCF_INTEGRATORS)}")
+        raise BadInput(f"integrator = {integrator!r}: must be one of {sorted(MJCF_INTEGRATORS)}")
     check_torque_limit(torque_limit)
     differences.check(params)           # names the key that makes the robot non-physical
     home = Kinematics(params).inverse_kinematics(np.zeros(3))
@@ -102,7 +103,7 @@ def build_mjcf(params: SlideParameters, timestep: float = 1e-3,
 def check_torque_limit(torque_limit: float) -> float:
     """The drives' torque limit [N m] if it lies in (0, inf] (inf: none), else ValueError."""
     if not (isinstance(torque_limit, (int, float)) and torque_limit > 0.0 and not math.isnan(torque_limit)):
-        raise ValueError(f"torque_limit = {torque_limit!r}: must lie in (0, inf] N m")
+        raise BadInput(f"torque_limit = {torque_limit!r}: must lie in (0, inf] N m")
     return float(torque_limit)
 
 

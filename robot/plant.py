@@ -13,6 +13,8 @@ import sys
 import mujoco
 import numpy as np
 
+from moving_slide.checks import whole_multiple
+from moving_slide.errors import BadInput
 from robot.kinematics import CRANKS, as_array
 from robot.mjcf import MJCF_INTEGRATORS, check_torque_limit
 from robot.parameters import N_CHAINS
@@ -62,16 +64,13 @@ class MujocoPlant:
                  integrator: str = "implicitfast", torque_limit: float = math.inf,
                  torque_rate_limit: float = math.inf) -> None:
         if integrator not in INTEGRATORS:
-            raise ValueError(f"integrator = {integrator!r}: must be one of {sorted(INTEGRATORS)}")
+            raise BadInput(f"integrator = {integrator!r}: must be one of {sorted(INTEGRATORS)}")
         self.torque_limit = check_torque_limit(torque_limit)
         if not (isinstance(torque_rate_limit, (int, float)) and torque_rate_limit > 0.0
                 and not math.isnan(torque_rate_limit)):
-            raise ValueError(f"torque_rate_limit = {torque_rate_limit!r}: must lie in (0, inf] N m/s")
+            raise BadInput(f"torque_rate_limit = {torque_rate_limit!r}: must lie in (0, inf] N m/s")
         self.torque_rate_limit = float(torque_rate_limit)
-        substeps = control_period / timestep
-        if not (math.isfinite(substeps) and substeps >= 1 and abs(substeps - round(substeps)) < 1e-9):
-            raise ValueError(f"control_period = {control_period!r} s must be a positive whole multiple "
-                             f"of timestep = {timestep!r} s")
+        substeps = whole_multiple("control_period", control_period, "timestep", timestep)
         self.slide = slide
         self.control_period = control_period
         self.nstep = int(round(substeps))

@@ -15,6 +15,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.signal import lfilter
 
+from moving_slide.errors import BadInput
 from synthesis.sysnorm import StateSpace
 
 __all__ = ["simulate", "stationary_covariance", "stationary_state", "sample"]
@@ -22,7 +23,7 @@ __all__ = ["simulate", "stationary_covariance", "stationary_state", "sample"]
 
 def _check_count(name: str, value: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise ValueError(f"{name}: must be an integer >= 1, got {value!r}")
+        raise BadInput(f"{name}: must be an integer >= 1, got {value!r}")
     return int(value)
 
 
@@ -51,13 +52,13 @@ def simulate(sys: StateSpace, inputs: np.ndarray, x0: np.ndarray | None = None) 
     """
     u = np.asarray(inputs, dtype=float)
     if u.ndim != 2 or u.shape[1] != sys.m:
-        raise ValueError(f"inputs: shape must be (N, {sys.m}), got {u.shape}")
+        raise BadInput(f"inputs: shape must be (N, {sys.m}), got {u.shape}")
     if not np.all(np.isfinite(u)):
-        raise ValueError("inputs: entries must be finite (no NaN or inf)")
+        raise BadInput("inputs: entries must be finite (no NaN or inf)")
     n, N = sys.n, u.shape[0]
     x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
     if x0.shape != (n,):
-        raise ValueError(f"x0: shape must be ({n},), got {x0.shape}")
+        raise BadInput(f"x0: shape must be ({n},), got {x0.shape}")
     y = u @ sys.D.T
     if n == 0 or N == 0:
         return y

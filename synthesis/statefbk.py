@@ -1,4 +1,6 @@
-"""State-feedback H2, H-infinity and anisotropic designs as convex problems (cvxpy + Clarabel).
+"""State-feedback designs as convex problems (cvxpy + Clarabel): each method registered in
+:mod:`synthesis.registry` (H2, H-infinity, anisotropic) states its problem in its own module
+of :mod:`synthesis.methods`; this module scales, solves, maps back and verifies.
 
 Every design works on the *regulation* plant x+ = A x + B_xw w + B u, z = C_zx x + D_zu u
 (ERRATA 6: the tracking formulation of eq. 8 has no strictly feasible point and K_r does not
@@ -7,6 +9,10 @@ The problem is solved in scaled coordinates (ERRATA 7): x = Tx x^, u = Tu u^, z^
 Tx Tx' the LQR closed-loop state covariance and Tu Tu' its input covariance, so that the LQR
 solution has unit state and input covariance and unit H2 norm. Every returned gain is checked
 by the independent analysis of :mod:`synthesis.sysnorm`; disagreement raises SynthesisError.
+So does a closed-loop norm that analysis cannot establish: an H-infinity norm on which the
+symplectic pencil and the bounded-real Riccati test disagree, or an anisotropic norm at a
+level beyond double precision (``AnisotropicNorm.resolved`` False); the message says which,
+with both values or the interval.
 """
 
 from __future__ import annotations
@@ -14,21 +20,26 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
+from moving_slide.errors import BadInput, SynthesisError
 from synthesis.plant import GeneralisedPlant
-from synthesis.sysnorm import StateSpace, anisotropic_norm, h2_norm, hinf_norm
+from synthesis.registry import method_module
+from synthesis.result import SynthesisResult, closed_loop
+from synthesis.sysnorm import anisotropic_norm, h2_norm, hinf_norm, riccati_disagrees
 
 __all__ = ["SynthesisError", "SynthesisResult", "h2_design", "hinf_design",
            "anisotropic_design", "closed_loop", "design"]
 
-# Relative agreement required between gamma and the closed loop's independently computed norm.
-TOLERANCE = {"h2": 1e-4, "hinf": 1e-4, "anisotropic": 1e-5}
+# Relative band within which the bounded-real Riccati test must confirm the closed loop's
+# H-infinity norm from the symplectic pencil (issue 15); 100 times tighter than each method's TOLERANCE, and
+# far wider than the 1e-9 the two reach on the paper plant's closed loops.
+HINF_AGREEMENT = 1e-6
 # Clarabel settings: its defaults first; if the status is inaccurate or the gain fails the
 # check, tighter gaps with more regularisation, then tighter still.
 _PASSES = (
@@ -38,45 +49,6 @@ _PASSES = (
     {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "tol_ktratio": 1e-10,
      "max_iter": 200},
 )
-
-
-class SynthesisError(ValueError):
-    """The convex problem was not solved to optimality or its gain failed verification."""
-
-
-@dataclass(frozen=True)
-class SynthesisResult:
-    """A designed state feedback u = Kx x + Kr r (eq. 5) and how it was obtained.
-
-    ``a`` is the design level (anisotropic) or the level at which ``norms["anisotropic"]`` of
-    an H2 / H-infinity closed loop is reported. ``gamma`` is the optimum of the convex problem
-    (unscaled); ``norms`` are the regulation closed loop's h2, hinf and anisotropic (at ``a``)
-    norms by :mod:`synthesis.sysnorm`. ``solve_s`` is Clarabel's time, ``wall_s`` includes
-    building (or fetching the cached) problem, scaling and verification.
-    """
-
-    method: str
-    a: float
-    Kx: np.ndarray
-    Kr: np.ndarray
-    gamma: float
-    status: str
-    iterations: int
-    solve_s: float
-    wall_s: float
-    norms: dict[str, float] = field(default_factory=dict)
-
-    def as_dict(self) -> dict[str, object]:
-        """JSON-ready summary (the CLI's --json)."""
-        return {"method": self.method, "a": self.a, "gamma": self.gamma, "status": self.status,
-                "iterations": self.iterations, "solve_s": self.solve_s, "wall_s": self.wall_s,
-                "Kx": self.Kx.tolist(), "Kr": self.Kr.tolist(), "norms": dict(self.norms)}
-
-
-def closed_loop(plant: GeneralisedPlant, Kx: np.ndarray) -> StateSpace:
-    """T_zw of u = Kx x on the regulation plant: (A + B Kx, B_xw, C_zx + D_zu Kx, 0) (eq. 7)."""
-    return StateSpace(plant.A + plant.B @ Kx, plant.B_xw, plant.C_zx + plant.D_zu @ Kx,
-                      np.zeros((plant.m_z, plant.m_w)), plant.Ts)
 
 
 def _sym_sqrt(M: np.ndarray, name: str) -> np.ndarray:
@@ -136,106 +108,109 @@ class _Problem:
     gamma2: cp.Expression
 
 
-def _sym(M: cp.Expression) -> cp.Expression:
-    return 0.5 * (M + M.T)
-
-
-def _bounded_real_lmi(d: dict[str, cp.Parameter], Pi: cp.Variable, Lam: cp.Variable,
-                      eta: cp.Variable | cp.Expression) -> cp.Constraint:
-    """eq. (32) (ERRATA 3 dimensions): the bounded real LMI (27) after Schur complements and
-    the congruence blockdiag(Pi, I, I, I), with Lambda = K Pi; (27) <=> ||T_zw||_inf^2 < eta."""
-    n, mw, mz = d["Bw"].shape[0], d["Bw"].shape[1], d["Cz"].shape[0]
-    APi = d["A"] @ Pi + d["B"] @ Lam
-    CPi = d["Cz"] @ Pi + d["Dz"] @ Lam
-    Z = np.zeros
-    M = cp.bmat([
-        [-Pi, Z((n, mw)), APi.T, CPi.T],
-        [Z((mw, n)), -eta * np.eye(mw), d["Bw"].T, Z((mw, mz))],
-        [APi, d["Bw"], -Pi, Z((n, mz))],
-        [CPi, Z((mz, mw)), Z((mz, n)), -np.eye(mz)],
-    ])
-    return _sym(M) << 0
-
-
 @lru_cache(maxsize=32)
 def _build(method: str, n: int, mu: int, mw: int, mz: int) -> _Problem:
-    """Build the convex problem of one method for the given sizes (cached)."""
+    """Build the convex problem of one registered method for the given sizes (cached)."""
+    spec = method_module(method)
     d = {"A": cp.Parameter((n, n), name="A"), "B": cp.Parameter((n, mu), name="B"),
          "Bw": cp.Parameter((n, mw), name="Bw"), "Cz": cp.Parameter((mz, n), name="Cz"),
          "Dz": cp.Parameter((mz, mu), name="Dz")}
-    if method == "h2":
-        d["BwBw"] = cp.Parameter((n, n), PSD=True, name="BwBw'")  # DPP: no parameter products
+    d.update(spec.parameters(n, mu, mw, mz))
     Pi = cp.Variable((n, n), symmetric=True, name="Pi")
     Lam = cp.Variable((mu, n), name="Lambda")
-    if method == "h2":
-        # ||T_zw||_2^2 <= tr W with Pi >= A_cl Pi A_cl' + Bw Bw' and W >= C_cl Pi C_cl'
-        W = cp.Variable((mz, mz), symmetric=True, name="W")
-        APi = d["A"] @ Pi + d["B"] @ Lam
-        CPi = d["Cz"] @ Pi + d["Dz"] @ Lam
-        constraints = [_sym(cp.bmat([[Pi - d["BwBw"], APi], [APi.T, Pi]])) >> 0,
-                       _sym(cp.bmat([[W, CPi], [CPi.T, Pi]])) >> 0]
-        gamma2 = cp.trace(W)
-    elif method == "hinf":
-        eta = cp.Variable(name="eta")
-        constraints = [_bounded_real_lmi(d, Pi, Lam, eta)]
-        gamma2 = eta
-    elif method == "anisotropic":
-        d["shrink"] = cp.Parameter(nonneg=True, name="exp(-2a/m_w)")
-        eta = cp.Variable(name="eta")
-        Psi = cp.Variable((mw, mw), symmetric=True, name="Psi")
-        Zl = cp.Variable((mw, mw), name="Z")
-        t = cp.Variable(nonneg=True, name="t")
-        constraints = [
-            _bounded_real_lmi(d, Pi, Lam, eta),                                  # eq. (32)
-            # eq. (31) (D = 0, ERRATA 4): Psi <= eta I - Bw' Pi^{-1} Bw, i.e. (29)
-            _sym(cp.bmat([[eta * np.eye(mw) - Psi, d["Bw"].T], [d["Bw"], Pi]])) >> 0,
-            Psi >> 0,                                                            # eq. (33)
-            # (det Psi)^{1/m} >= t (docs/theory.md conic form), Z lower triangular
-            _sym(cp.bmat([[Psi, Zl], [Zl.T, cp.diag(cp.diag(Zl))]])) >> 0,
-            t <= cp.geo_mean(cp.diag(Zl)),  # exact SOC tower for rational weights 1/m
-        ]
-        if mw > 1:
-            constraints.append(cp.upper_tri(Zl) == 0)
-        # eq. (28): eta - e^{-2a/m} (det Psi)^{1/m} <= gamma^2, minimised (eq. 35)
-        gamma2 = eta - d["shrink"] * t
-    else:
-        raise ValueError(f"method: must be one of h2, hinf, anisotropic, got {method!r}")
+    constraints, gamma2 = spec.problem(d, Pi, Lam)
     problem = cp.Problem(cp.Minimize(gamma2), constraints)
     return _Problem(problem, d, Pi, Lam, gamma2)
 
 
+class _Unverifiable(SynthesisError):
+    """The closed loop's norms cannot be established: no solver pass can change that."""
+
+
 def _closed_loop_norms(plant: GeneralisedPlant, Kx: np.ndarray, a: float) -> dict[str, float]:
-    """h2, hinf and anisotropic (at a) norms of the closed loop; ValueError if the
-    anisotropic norm at a is beyond double precision (reported only as an interval)."""
+    """h2, hinf and anisotropic (at a) norms of the closed loop, each one established:
+
+    - H-infinity by the symplectic pencil, confirmed by the bounded-real Riccati test to
+      HINF_AGREEMENT, else _Unverifiable with both values (pencil, Riccati bisection);
+    - the anisotropic norm at a resolved (``AnisotropicNorm.resolved``), else _Unverifiable
+      with its interval: beyond double precision (docs/theory.md) it is only known to lie there.
+    ValueError (e.g. an unstable closed loop) if a norm does not exist."""
     cl = closed_loop(plant, Kx)
     hinf = hinf_norm(cl)[0]
+    riccati = riccati_disagrees(cl, hinf, HINF_AGREEMENT)
+    if riccati is not None:
+        raise _Unverifiable(
+            f"the closed loop's H-infinity norm is not confirmed: symplectic pencil "
+            f"{hinf:.12g}, Riccati bisection {riccati:.12g} (relative "
+            f"{abs(riccati - hinf) / hinf:.2e}, required <= {HINF_AGREEMENT:.0e})")
     aniso = anisotropic_norm(cl, a, hinf)
     if not aniso.resolved:
         low, high = aniso.interval
-        raise ValueError(f"a: {a} is too large to resolve the anisotropic norm in double "
-                         f"precision (it lies in [{low:.10g}, {high:.10g}])")
+        raise _Unverifiable(
+            f"a: {a} is too large to resolve the closed loop's anisotropic norm in double "
+            f"precision: unresolved, it lies in [{low:.10g}, {high:.10g}] (every design "
+            f"reports it at its a; use a smaller a)")
     return {"h2": h2_norm(cl), "hinf": hinf, "anisotropic": aniso.value}
 
 
 def _check_a(a: float) -> float:
     a = float(a)
     if not (math.isfinite(a) and a >= 0.0):
-        raise ValueError(f"a: mean anisotropy level must be finite and >= 0, got {a}")
+        raise BadInput(f"a: mean anisotropy level must be finite and >= 0, got {a}")
     return a
 
 
 def design(plant: GeneralisedPlant, method: str, a: float = 0.25) -> SynthesisResult:
-    """Solve one method's problem, map the gain back, verify it (see module docstring)."""
+    """State-feedback gain of one synthesis method on a generalised plant (eqs. 23-35).
+
+    Solves the method's convex problem on the scaled regulation plant (ERRATA 7), maps the
+    gain back, verifies that gamma equals the closed loop's own norm by the independent
+    analysis of :mod:`synthesis.sysnorm`, and sets Kr = F - Kx E (ERRATA 6).
+
+    Parameters
+    ----------
+    plant : GeneralisedPlant
+        e.g. ``paper_plant(qy, qu)`` (eqs. 39-41) or a scenario's averaged model
+        (``scenarios.simulation.gains.model_plant``).
+    method : str
+        A registered method (``synthesis.registry.METHODS``): "h2", "hinf", "anisotropic".
+    a : float
+        Mean anisotropy level >= 0: the design level of "anisotropic", the level at which
+        the other methods' anisotropic norm is reported.
+
+    Returns
+    -------
+    SynthesisResult
+        ``Kx`` (m_u, n_x), ``Kr`` (m_u, m_y), ``gamma``, solver status and iterations, and
+        the closed loop's ``norms`` ("h2", "hinf", "anisotropic" at ``a``).
+
+    Raises
+    ------
+    BadInput
+        An unknown method or a bad level ``a``.
+    SynthesisError
+        Infeasible, not solved to optimality, or the gain failed the independent check.
+
+    Examples
+    --------
+    >>> from synthesis.plant import paper_plant
+    >>> result = design(paper_plant(qy=0.05, qu=1e-4), "anisotropic", a=0.25)
+    >>> result.Kx.shape, result.Kr.shape
+    ((4, 6), (4, 3))
+    >>> abs(result.gamma - result.norms["anisotropic"]) <= 1e-5 * result.gamma   # verified
+    True
+    >>> result.norms["h2"] < design(paper_plant(qy=0.05, qu=1e-4), "hinf").norms["h2"]
+    True
+    """
     a = _check_a(a)
+    spec = method_module(method)
     start = time.perf_counter()
     scaled = _scale(plant)
     built = _build(method, plant.n_x, plant.m_u, plant.m_w, plant.m_z)
     for name in ("A", "B", "Bw", "Cz", "Dz"):
         built.data[name].value = getattr(scaled, name)
-    if method == "h2":
-        built.data["BwBw"].value = scaled.Bw @ scaled.Bw.T
-    if method == "anisotropic":
-        built.data["shrink"].value = math.exp(-2.0 * a / plant.m_w)
+    for name, value in spec.values(scaled, a, plant.m_w).items():
+        built.data[name].value = value
     iterations, solve_s, reasons = 0, 0.0, []   # why each pass's gain was refused
     for options in _PASSES:
         try:
@@ -266,17 +241,19 @@ def design(plant: GeneralisedPlant, method: str, a: float = 0.25) -> SynthesisRe
         Kx = scaled.unscale_gain(K_hat)
         try:
             norms = _closed_loop_norms(plant, Kx, a)
+        except _Unverifiable as error:  # a property of the closed loop: retrying cannot help
+            raise SynthesisError(f"{method}: no verified gain for a = {a}: {error}") from None
         except ValueError as error:
             reasons.append(f"closed loop of the returned gain is not usable ({error})")
             continue
-        error_rel = abs(norms[method] - gamma) / norms[method]
-        if error_rel <= TOLERANCE[method]:
+        error_rel = abs(norms[spec.NORM] - gamma) / norms[spec.NORM]
+        if error_rel <= spec.TOLERANCE:
             Kr = plant.tracking_gain(Kx)                               # ERRATA 6
             return SynthesisResult(method=method, a=a, Kx=Kx, Kr=Kr, gamma=gamma,
                                    status=status, iterations=iterations, solve_s=solve_s,
                                    wall_s=time.perf_counter() - start, norms=norms)
-        reasons.append(f"gamma {gamma:.10g} disagrees with the closed loop's {method} norm "
-                       f"{norms[method]:.10g} (relative {error_rel:.2e} > {TOLERANCE[method]:.0e})")
+        reasons.append(f"gamma {gamma:.10g} disagrees with the closed loop's {spec.NORM} norm "
+                       f"{norms[spec.NORM]:.10g} (relative {error_rel:.2e} > {spec.TOLERANCE:.0e})")
     hint = (" (large a approaches hinf_design, a -> 0 approaches h2_design)"
             if method == "anisotropic" else "")
     message = "; ".join(dict.fromkeys(reasons))   # every distinct reason, pass by pass

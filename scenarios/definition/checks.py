@@ -1,20 +1,12 @@
-"""Range checks shared by the scenario settings: each raises ValueError naming the field,
-the value and the allowed range."""
+"""Range checks of the scenario settings beyond the shared ones of :mod:`moving_slide.checks`:
+each raises ValueError naming the field, the value and the allowed range."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
 
-
-def check_finite_at_least(name: str, value: float, low: float) -> None:
-    if not math.isfinite(value) or value < low:
-        raise ValueError(f"{name}: must be a finite number >= {low:g}, got {value!r}")
-
-
-def check_positive(name: str, value: float) -> None:
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{name}: must be a finite number > 0, got {value!r}")
+from moving_slide.errors import BadInput
 
 
 def check_windows(name: str, windows: Sequence[tuple[float, float]]) -> None:
@@ -22,11 +14,11 @@ def check_windows(name: str, windows: Sequence[tuple[float, float]]) -> None:
     previous_end = -math.inf
     for i, (start, end) in enumerate(windows):
         if not (math.isfinite(start) and math.isfinite(end)) or start < 0.0 or start >= end:
-            raise ValueError(
+            raise BadInput(
                 f"{name}[{i}]: must be [start, end] with 0 <= start < end, got [{start!r}, {end!r}]"
             )
         if start < previous_end:
-            raise ValueError(
+            raise BadInput(
                 f"{name}[{i}]: [{start:g}, {end:g}] overlaps the previous window ending at "
                 f"{previous_end:g}; windows must be sorted and disjoint"
             )

@@ -18,6 +18,8 @@ import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
+from moving_slide.errors import BadInput
+
 T = TypeVar("T")
 
 
@@ -53,31 +55,35 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
                 return coerce(value, option, where)
             except ValueError:
                 continue
-        raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+        raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
     if origin is Mapping:  # a table of names to values, e.g. plant.randomise
         if not isinstance(value, Mapping):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
         return {key: coerce(v, typing.get_args(hint)[1], f"{where}.{key}") for key, v in value.items()}
     if origin is tuple:
         args = typing.get_args(hint)
         if not isinstance(value, (list, tuple)):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
         if len(args) == 2 and args[1] is Ellipsis:
             return tuple(coerce(v, args[0], f"{where}[{i}]") for i, v in enumerate(value))
         if len(value) != len(args):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {len(value)} values")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {len(value)} values")
         return tuple(coerce(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
     if hint is float:  # nan / inf pass here: the dataclass's range check names the range
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"{where}: expected a number, got {value!r}")
+            raise BadInput(f"{where}: expected a number, got {value!r}")
         return float(value)
     if hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"{where}: expected an integer, got {value!r}")
+            raise BadInput(f"{where}: expected an integer, got {value!r}")
         return value
+    if hint is type(None):  # TOML has no null: an optional field is given a value or omitted
+        raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
     if hint is bool or hint is str:
         if not isinstance(value, hint):
-            raise ValueError(f"{where}: expected {_type_name(hint)}, got {value!r}")
+            raise BadInput(f"{where}: expected {_type_name(hint)}, got {value!r}")
+        return value
+    if isinstance(hint, type) and isinstance(value, hint):  # built already (a trajectory by its kind)
         return value
     if dataclasses.is_dataclass(hint):
         # a polymorphic field (a disturbance stream) picks its class from the table itself
@@ -89,12 +95,13 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
 def from_table(cls: type[T], table: Any, where: str) -> T:
     """Instantiate dataclass ``cls`` from a TOML table located at ``where``."""
     if not isinstance(table, Mapping):
-        raise ValueError(f"{where}: expected a table, got {table!r}")
+        raise BadInput(f"{where}: expected a table, got {table!r}")
     hints = typing.get_type_hints(cls)
-    names = [f.name for f in dataclasses.fields(cls) if f.init]
+    # a field whose metadata says where it comes from ("from": "timing.Ts") is set there
+    names = [f.name for f in dataclasses.fields(cls) if f.init and "from" not in f.metadata]
     for key in table:
         if key not in names:
-            raise ValueError(
+            raise BadInput(
                 f"{where}.{key}: unknown key{did_you_mean(key, names)}; allowed: {', '.join(names)}"
             )
     defaults = {f.name: f.default for f in dataclasses.fields(cls)}
@@ -104,10 +111,10 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
         built = cls(**values)
     except ValueError as error:
         message = str(error)
-        raise ValueError(message if message.startswith(where) else f"{where}: {message}") from None
+        raise BadInput(message if message.startswith(where) else f"{where}: {message}") from None
     for key, value in values.items():  # the net under the range checks: no nan / inf gets in
         if not _finite(value):
-            raise ValueError(f"{where}.{key}: must be finite, got {table[key]!r}")
+            raise BadInput(f"{where}.{key}: must be finite, got {table[key]!r}")
     return built
 
 

@@ -25,6 +25,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+from moving_slide.errors import BadInput
 from scenarios.evaluation.claims import best_settings_reduce_error
 from scenarios.evaluation.columns import claim_id, metric_columns, unflatten
 
@@ -172,7 +173,7 @@ def read_rows(folder: Path) -> tuple[list[dict[str, Any]], dict[str, Any]]:
 
     manifest_path, runs = folder / "campaign.json", folder / "runs.parquet"
     if not manifest_path.is_file():
-        raise ValueError(f"{str(folder)!r} holds no campaign (no campaign.json)")
+        raise BadInput(f"{str(folder)!r} holds no campaign (no campaign.json)")
     manifest = json.loads(manifest_path.read_text())
     rows = pq.read_table(runs).to_pylist() if runs.is_file() else []
     return rows, manifest

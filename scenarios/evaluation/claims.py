@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from scenarios.definition.disturbances import in_windows
 from scenarios.definition.settings import Scenario
 from scenarios.evaluation.linear import linear_comparison, norm_curves, shared_weights
 from scenarios.evaluation.metrics import RunMetrics
@@ -121,7 +122,6 @@ def tuning_trades_accuracy(m: dict[str, RunMetrics]) -> Claim:
 
 def tuning_follows_noise(log: RunLog) -> Claim:
     """III-C / V-B: when the noise grows, Q_y is decreased, and vice versa."""
-    from scenarios.definition.disturbances import in_windows
     text = "the tuned Qy is lowered while the noise is amplified"
     burst = in_windows(log.t, log.noise_windows)
     if not burst.any() or burst.all():

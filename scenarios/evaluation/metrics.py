@@ -63,11 +63,10 @@ def _rms(values: np.ndarray) -> float:
 
 
 def change_times(log: RunLog) -> list[float]:
-    """Segment changes: marks passed while the reference moves (not the start or the stop)."""
-    if log.steps < 2:
-        return []
-    speed = np.hypot(*np.gradient(log.reference[:, :2], log.t, axis=0).T)
-    return [m for m, _ in log.marks if np.interp(m, log.t, speed) > 1e-3 * speed.max()]
+    """Segment changes as the reference declares them (``ReferenceSamples.changes``: for the S
+    its line-arc joins, for waypoints each intermediate waypoint; the start from rest and the
+    final stop are not changes); none in a run of fewer than two steps."""
+    return list(log.changes) if log.steps >= 2 else []
 
 
 def _change_windows(log: RunLog) -> list[tuple[float, float]]:
@@ -75,8 +74,8 @@ def _change_windows(log: RunLog) -> list[tuple[float, float]]:
 
 
 def transition_mask(log: RunLog) -> np.ndarray:
-    """Steps within TRANSITION_HALF_WIDTH_S of a segment change."""
-    return in_windows(log.t, _change_windows(log)) if log.steps >= 2 else np.zeros(log.steps, bool)
+    """Steps within TRANSITION_HALF_WIDTH_S of a segment change (:func:`change_times`)."""
+    return in_windows(log.t, _change_windows(log))
 
 
 def transients(log: RunLog, position_error: np.ndarray) -> Transients:
@@ -100,7 +99,8 @@ def transients(log: RunLog, position_error: np.ndarray) -> Transients:
         level = _rms(position_error[segments])
         excess.append(_rms(position_error[in_windows(log.t, [(start, end)])]) - level)
         steady.append(level)
-    mean = (lambda v: float(np.mean(v)) if v else float("nan"))
+    def mean(values: list[float]) -> float:
+        return float(np.mean(values)) if values else float("nan")
     return Transients(mean(excess), mean(steady), len(excess), excluded)
 
 

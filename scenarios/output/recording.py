@@ -44,6 +44,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
+from moving_slide.errors import BadInput
 from scenarios.simulation.runlog import RunLog
 
 APPLICATION_ID = "moving-slide"
@@ -136,17 +137,17 @@ def _check(log: RunLog, link_points: np.ndarray | None, reference_path: np.ndarr
     }
     for name, (array, shape) in shapes.items():
         if np.shape(array) != shape:
-            raise ValueError(f"RunLog.{name} has shape {np.shape(array)}, expected {shape} (steps={n})")
+            raise BadInput(f"RunLog.{name} has shape {np.shape(array)}, expected {shape} (steps={n})")
     for name, array in log.disturbances.items():
         if np.ndim(array) != 2 or np.shape(array)[0] != n:
-            raise ValueError(f"RunLog.disturbances[{name!r}] has shape {np.shape(array)}, expected ({n}, k)")
+            raise BadInput(f"RunLog.disturbances[{name!r}] has shape {np.shape(array)}, expected ({n}, k)")
     for name, array in log.extras.items():
         if np.ndim(array) not in (1, 2) or np.shape(array)[0] != n:
-            raise ValueError(f"RunLog.extras[{name!r}] has shape {np.shape(array)}, expected ({n},) or ({n}, k)")
+            raise BadInput(f"RunLog.extras[{name!r}] has shape {np.shape(array)}, expected ({n},) or ({n}, k)")
     if link_points is not None and np.shape(link_points) != (n, 4, 3, 2):
-        raise ValueError(f"link_points has shape {np.shape(link_points)}, expected ({n}, 4, 3, 2)")
+        raise BadInput(f"link_points has shape {np.shape(link_points)}, expected ({n}, 4, 3, 2)")
     if reference_path is not None and (np.ndim(reference_path) != 2 or np.shape(reference_path)[1] != 2):
-        raise ValueError(f"reference_path has shape {np.shape(reference_path)}, expected (M, 2)")
+        raise BadInput(f"reference_path has shape {np.shape(reference_path)}, expected (M, 2)")
 
 
 def robot_bounds(link_points: np.ndarray | None) -> rrb.VisualBounds2D | None:
@@ -177,10 +178,12 @@ def blueprint(with_extras: bool, bounds: rrb.VisualBounds2D | None = None) -> rr
     robot = rrb.Vertical(
         rrb.Spatial2DView(name="robot (plane, y up)", origin="/", contents=f"/{ROBOT}/**",
                           visual_bounds=bounds),
-        rrb.Tabs(rrb.TextDocumentView(name="run", origin=f"/{META}"), rrb.TextLogView(name="events", origin="/events")),
+        rrb.Tabs(rrb.TextDocumentView(name="run", origin=f"/{META}"),
+                 rrb.TextLogView(name="events", origin="/events")),
         row_shares=[3, 1],
     )
-    return rrb.Blueprint(rrb.Horizontal(robot, rrb.Tabs(fig3, diagnostics), column_shares=[2, 3]), rrb.TimePanel(timeline=TIME))
+    return rrb.Blueprint(rrb.Horizontal(robot, rrb.Tabs(fig3, diagnostics), column_shares=[2, 3]),
+                         rrb.TimePanel(timeline=TIME))
 
 
 def _metadata(log: RunLog) -> str:
@@ -203,27 +206,35 @@ def _send_scalars(rec: rr.RecordingStream, path: str, index: list[rr.TimeColumn]
     rec.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=values))
 
 
-def _send_events(rec: rr.RecordingStream, path: str, times: list[float], texts: list[str], level: str, Ts: float) -> None:
+def _send_events(rec: rr.RecordingStream, path: str, times: list[float], texts: list[str], level: str,
+                 Ts: float) -> None:
     if not times:
         return
-    index = [rr.TimeColumn(TIME, duration=times), rr.TimeColumn(STEP, sequence=np.rint(np.asarray(times) / Ts).astype(np.int64))]
+    index = [rr.TimeColumn(TIME, duration=times),
+             rr.TimeColumn(STEP, sequence=np.rint(np.asarray(times) / Ts).astype(np.int64))]
     rec.send_columns(path, indexes=index, columns=rr.TextLog.columns(text=texts, level=[level] * len(texts)))
 
 
-def _send_robot(rec: rr.RecordingStream, log: RunLog, index: list[rr.TimeColumn], link_points: np.ndarray | None) -> None:
+def _send_robot(rec: rr.RecordingStream, log: RunLog, index: list[rr.TimeColumn],
+                link_points: np.ndarray | None) -> None:
     rec.send_columns(PLATFORM_ACTUAL, indexes=index, columns=rr.Points2D.columns(positions=log.y[:, :2]))
-    rec.send_columns(PLATFORM_REFERENCE, indexes=index, columns=rr.Points2D.columns(positions=log.reference[:, :2]))
-    rec.log(PLATFORM_REFERENCE, rr.Points2D.from_fields(colors=[128, 128, 128], radii=rr.components.Radius.ui_points(4.0)), static=True)
+    rec.send_columns(PLATFORM_REFERENCE, indexes=index,
+                     columns=rr.Points2D.columns(positions=log.reference[:, :2]))
+    rec.log(PLATFORM_REFERENCE, rr.Points2D.from_fields(colors=[128, 128, 128],
+                                                        radii=rr.components.Radius.ui_points(4.0)), static=True)
     rec.log(TRAVELLED_PATH, rr.LineStrips2D([log.y[:, :2]], colors=[20, 20, 20], radii=_THIN), static=True)
     if link_points is None:
         return
     n = log.steps
-    rec.send_columns(CHAINS, indexes=index, columns=rr.LineStrips2D.columns(strips=link_points.reshape(n * 4, 3, 2)).partition(np.full(n, 4)))
-    rec.log(CHAINS, rr.LineStrips2D.from_fields(colors=_CHAIN_COLORS, radii=rr.components.Radius.ui_points(2.5)), static=True)
+    strips = rr.LineStrips2D.columns(strips=link_points.reshape(n * 4, 3, 2)).partition(np.full(n, 4))
+    rec.send_columns(CHAINS, indexes=index, columns=strips)
+    rec.log(CHAINS, rr.LineStrips2D.from_fields(colors=_CHAIN_COLORS, radii=rr.components.Radius.ui_points(2.5)),
+            static=True)
     pins = link_points[:, :, 2, :]
     outline = np.concatenate([pins, pins[:, :1]], axis=1)  # (N, 5, 2): closed through the 4 pins
     rec.send_columns(PLATFORM_OUTLINE, indexes=index, columns=rr.LineStrips2D.columns(strips=outline))
-    rec.log(PLATFORM_OUTLINE, rr.LineStrips2D.from_fields(colors=[0, 0, 0], radii=rr.components.Radius.ui_points(2.5)), static=True)
+    rec.log(PLATFORM_OUTLINE, rr.LineStrips2D.from_fields(colors=[0, 0, 0], radii=rr.components.Radius.ui_points(2.5)),
+            static=True)
 
 
 def write_recording(
@@ -265,7 +276,8 @@ def write_recording(
         _send_events(
             rec, NOISE_WINDOWS,
             [t for window in log.noise_windows for t in window],
-            [f"noise window {i + 1} {edge} ({a:g}-{b:g} s)" for i, (a, b) in enumerate(log.noise_windows) for edge in ("start", "end")],
+            [f"noise window {i + 1} {edge} ({a:g}-{b:g} s)" for i, (a, b) in enumerate(log.noise_windows)
+             for edge in ("start", "end")],
             "WARN", log.Ts,
         )
         rec.flush()
@@ -322,7 +334,7 @@ def read_scalar_series(path: Path, entity: str) -> tuple[np.ndarray, np.ndarray]
         times.append(batch.column(TIME).cast(pa.int64()).to_numpy() / 1e9)
         values.append(scalars.flatten().to_numpy().reshape(len(scalars), -1))
     if not times:
-        raise ValueError(f"no time series {entity!r} in {path}")
+        raise BadInput(f"no time series {entity!r} in {path}")
     t, v = np.concatenate(times), np.concatenate(values)
     order = np.argsort(t, kind="stable")
     return t[order], (v[order, 0] if v.shape[1] == 1 else v[order])

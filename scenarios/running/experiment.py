@@ -8,55 +8,63 @@ The recording is written whatever happened: a diverged or interrupted run leaves
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import signal
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from controllers.base import Controller
+from moving_slide.errors import BadInput, StateError
 from robot import MovingSlide
-from scenarios.simulation.build import build_controller, check_controller_name
+from scenarios.definition.reference import scenario_reference
 from scenarios.definition.settings import CONTROLLERS, Scenario
+from scenarios.evaluation.metrics import run_metrics
+from scenarios.evaluation.outcome import RunOutcome
+from scenarios.evaluation.split import NO_SPLIT, error_split
+from scenarios.simulation.build import build_controller, check_buildable
 from scenarios.simulation.loop import simulate
 from scenarios.simulation.runlog import RunLog
-from scenarios.evaluation.metrics import run_metrics
-from scenarios.evaluation.split import NO_SPLIT, error_split
 from scenarios.simulation.twin import noise_free_twin
-from scenarios.evaluation.outcome import RunOutcome
-from scenarios.output.recording import write_recording
-from scenarios.definition.reference import scenario_reference
 
-if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
-    from synthesis.statefbk import SynthesisResult
+if TYPE_CHECKING:  # annotations only
+    from synthesis.result import SynthesisResult
 
 
 def check_output_path(path: Path | None) -> None:
-    """ValueError before any work if a recording could not be written at ``path``."""
+    """BadInput before any work if a recording could not be written at ``path``."""
     if path is None:
         return
     folder = path.parent if str(path.parent) else Path(".")
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"--out {str(path)!r}: {str(folder)!r} is a file, not a folder")
+        raise BadInput(f"recording {str(path)!r}: {str(folder)!r} is a file, not a folder")
     if not folder.is_dir():
-        raise ValueError(f"--out {str(path)!r}: folder {str(folder)!r} does not exist")
+        raise BadInput(f"recording {str(path)!r}: folder {str(folder)!r} does not exist")
     if path.exists() and path.is_dir():
-        raise ValueError(f"--out {str(path)!r}: is a folder, expected a .rrd file path")
+        raise BadInput(f"recording {str(path)!r}: is a folder, expected a .rrd file path")
     probe = folder / f".moving-slide-write-test-{np.random.default_rng().integers(1 << 62)}"
     try:
         probe.touch()
         probe.unlink()
     except OSError as error:
-        raise ValueError(f"--out {str(path)!r}: folder is not writable ({error.strerror})") from None
+        raise BadInput(f"recording {str(path)!r}: folder is not writable ({error.strerror})") from None
+
+
+def write_recording(path: Path, log: RunLog, link_points: np.ndarray | None,
+                    reference_path: np.ndarray | None) -> Path:
+    """``scenarios.output.recording.write_recording``, imported on first use: a run without
+    a recording imports no Rerun."""
+    from scenarios.output.recording import write_recording as write
+    return write(path, log, link_points, reference_path)
 
 
 def _link_points(slide: MovingSlide, y: np.ndarray) -> np.ndarray | None:
     try:
         return slide.link_points(y) if y.shape[0] else None
-    except ValueError:  # a diverged run's last poses may be out of reach: draw no robot
+    except StateError:  # a diverged run's last poses may be out of reach: draw no robot
         return None
 
 
@@ -85,40 +93,88 @@ def _sigint_deferred() -> Iterator[list[int]]:
         signal.signal(signal.SIGINT, previous)
 
 
-def run_one(scenario: Scenario, controller: str, seed: int, out: Path | None, *,
-            gains: SynthesisResult | None = None,
+def run_one(scenario: Scenario, controller: str | Controller, seed: int,
+            out: Path | None = None, *, gains: SynthesisResult | None = None,
             record_if: Callable[[RunLog], bool] | None = None, twin: bool = True) -> RunOutcome:
-    """Simulate ``controller`` on ``scenario`` with ``seed``; record to ``out`` if given (its
-    folder is created; ValueError before any work if it cannot be written).
+    """Simulate one controller on a scenario against MuJoCo, measure the run, record it.
 
-    ``gains``: a static controller's design, when the caller has it (campaigns); ``record_if``:
-    record only runs whose log passes it (a campaign's ``--record failed``). With ``twin`` (and
-    some disturbance on) the metrics carry the error split against the noise-free twin (cached
-    per scenario and controller, :mod:`scenarios.simulation.twin`)."""
-    check_controller_name(controller)
+    Parameters
+    ----------
+    scenario : Scenario
+        What to run: trajectory, disturbances, timing, robot, limits and the controllers' settings.
+    controller : str or Controller
+        A registered name (``controllers.registry.CONTROLLERS``), built with the scenario's
+        settings for it, or an object of your own that follows the
+        ``controllers.base.Controller`` protocol (``name``, ``horizon``, ``reset()``,
+        ``step(x, r)``, ``diagnostics()``).
+    seed : int
+        Seed of the disturbances: the same seed draws the same samples whatever the controller.
+    out : Path, optional
+        The ``.rrd`` recording to write (its folder is created); ``None``: no recording,
+        and Rerun is not imported.
+    gains : SynthesisResult, optional
+        A static controller's design, when the caller has it (campaigns).
+    record_if : callable, optional
+        Record only runs whose log passes it (a campaign's ``--record failed``).
+    twin : bool
+        With a registered controller and some disturbance on, the metrics carry the error
+        split against the noise-free twin (``metrics.split``; cached per scenario and
+        controller, :mod:`scenarios.simulation.twin`); False: no split (faster).
+
+    Returns
+    -------
+    RunOutcome
+        ``controller`` (the name), ``metrics`` (``RunMetrics``), ``recording`` (the path or
+        ``None``) and ``log`` (the ``RunLog``: every step completed; ``log.status`` says
+        "completed", "diverged at t = ...: why" or "interrupted").
+
+    Raises
+    ------
+    BadInput
+        An unknown controller name, or ``out`` cannot be written (before any work).
+    SynthesisError
+        A static gain could not be synthesised.
+
+    Examples
+    --------
+    >>> from scenarios.definition.disturbances import Disturbances, WhiteStream
+    >>> from scenarios.definition.settings import Scenario
+    >>> from scenarios.definition.trajectory import STrajectory
+    >>> short = Scenario(name="short", trajectory=STrajectory(rest=0.1, motion=1.0, ramp=0.25),
+    ...                  disturbance=Disturbances(measurement=WhiteStream(std=5e-5, windows=((0.5, 0.7),))))
+    >>> outcome = run_one(short, "mpc", seed=1)
+    >>> outcome.log.status, outcome.log.steps
+    ('completed', 121)
+    >>> 0.0 < outcome.metrics.rms_position_error < short.limits.max_position_error   # [m]
+    True
+    """
+    if isinstance(controller, str):
+        check_buildable(controller, scenario)
     if out is not None:
         folder = Path(out).parent
         try:
             if not folder.exists():
                 folder.mkdir(parents=True)
         except OSError as error:
-            raise ValueError(f"--out {str(out)!r}: cannot create folder {str(folder)!r} "
+            raise BadInput(f"recording {str(out)!r}: cannot create folder {str(folder)!r} "
                              f"({error.strerror})") from None
         check_output_path(Path(out))
     slide = MovingSlide(scenario.robot.parameters)   # the controllers' nominal model
     reference = scenario_reference(scenario)
-    log = simulate(scenario, build_controller(controller, scenario, slide, gains), seed, slide,
-                   reference)
+    law = (build_controller(controller, scenario, slide, gains) if isinstance(controller, str)
+           else controller)
+    log = simulate(scenario, law, seed, slide, reference)
     recording, pending = None, []
     if out is not None and (record_if is None or record_if(log)):
         with _sigint_deferred() as pending:
             write_recording(out, log, _link_points(slide, log.y), reference.path)
         recording = str(out)
     split = NO_SPLIT
-    if twin and scenario.disturbance.active() and log.status != "interrupted":
+    if (twin and isinstance(controller, str) and scenario.disturbance.active()
+            and log.status != "interrupted"):
         entry = scenario.controllers.entry(controller)
         split = error_split(log, noise_free_twin(scenario, controller, gains, seed), entry.Qy, entry.Qu)
-    outcome = RunOutcome(controller=controller, metrics=run_metrics(log, split), recording=recording,
+    outcome = RunOutcome(controller=law.name, metrics=run_metrics(log, split), recording=recording,
                          log=log)
     if pending and log.status != "interrupted":
         raise InterruptedAfterRun(outcome)
@@ -129,14 +185,47 @@ def recording_path(folder: Path | None, scenario: Scenario, controller: str, see
     return None if folder is None else folder / f"{scenario.name}-{controller}-seed{seed}.rrd"
 
 
-def compare(scenario: Scenario, seed: int, folder: Path | None,
+def compare(scenario: Scenario, seed: int, folder: Path | None = None,
             controllers: tuple[str, ...] = CONTROLLERS, progress=None,
             twin: bool = True) -> dict[str, RunOutcome]:
-    """All controllers on the same scenario and seed (hence the same noise), one after another.
+    """Several controllers on the same scenario and seed (hence the same disturbances), one
+    after another, each as :func:`run_one` (``twin``: the error split, as there).
 
-    Stops after the first interrupted run; ``progress(name, outcome)`` is called after each
-    (also for a run whose recording was being written when Ctrl-C came: then it re-raises).
+    Parameters
+    ----------
+    scenario : Scenario
+    seed : int
+        Seed of the disturbances, the same for every controller.
+    folder : Path, optional
+        Where to write one ``SCENARIO-CONTROLLER-seedN.rrd`` per run; ``None``: no recordings.
+    controllers : tuple of str
+        Registered names; default every registered controller, in registry order.
+    progress : callable, optional
+        ``progress(name, outcome)`` after each run (also for a run whose recording was being
+        written when Ctrl-C came: then it re-raises).
+
+    Returns
+    -------
+    dict of str to RunOutcome
+        In run order; it stops after the first interrupted run. The paper's claims are
+        ``scenarios.evaluation.claims.evaluate`` of the outcomes' metrics and logs.
+
+    Examples
+    --------
+    >>> from scenarios.definition.disturbances import Disturbances, WhiteStream
+    >>> from scenarios.definition.settings import Scenario
+    >>> from scenarios.definition.trajectory import STrajectory
+    >>> short = Scenario(name="short", trajectory=STrajectory(rest=0.1, motion=1.0, ramp=0.25),
+    ...                  disturbance=Disturbances(measurement=WhiteStream(std=5e-5, windows=((0.5, 0.7),))))
+    >>> outcomes = compare(short, seed=1, controllers=("mpc", "h2"))
+    >>> {name: o.log.status for name, o in outcomes.items()}
+    {'mpc': 'completed', 'h2': 'completed'}
+    >>> bool(outcomes["mpc"].log.measured[0, 0] - outcomes["mpc"].log.y[0, 0]
+    ...      == outcomes["h2"].log.measured[0, 0] - outcomes["h2"].log.y[0, 0])   # same noise
+    True
     """
+    for name in controllers:
+        check_buildable(name, scenario)
     outcomes: dict[str, RunOutcome] = {}
     for name in controllers:
         try:

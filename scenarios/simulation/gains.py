@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
+from controllers.sections import StaticEntry
 from robot import MovingSlide, averaged_model
-from scenarios.definition.settings import Scenario, StaticEntry
-from scenarios.definition.reference import scenario_reference
+from scenarios.definition.settings import Scenario
 from synthesis.plant import GeneralisedPlant
-from synthesis.statefbk import SynthesisResult, closed_loop, design
+from synthesis.result import SynthesisResult, closed_loop
 from synthesis.sysnorm import StateSpace, h2_norm
 
 CACHE_VERSION = 1
@@ -88,6 +88,12 @@ def _load(path: Path, plant: GeneralisedPlant, method: str, a: float) -> Synthes
         return None  # missing, unreadable or not verifiable: synthesise again
 
 
+def design(plant: GeneralisedPlant, method: str, a: float) -> SynthesisResult:
+    """``synthesis.statefbk.design``, imported on first use: a cached gain needs no cvxpy."""
+    from synthesis.statefbk import design as synthesise
+    return synthesise(plant, method, a)
+
+
 def cached_design(plant: GeneralisedPlant, method: str, a: float) -> SynthesisResult:
     """``synthesis.statefbk.design`` through the disk cache."""
     directory = cache_dir()
@@ -109,7 +115,8 @@ def cached_design(plant: GeneralisedPlant, method: str, a: float) -> SynthesisRe
 
 
 def scenario_gains(scenario: Scenario, method: str) -> SynthesisResult:
-    """The gain of ``method`` ('h2', 'hinf', 'anisotropic') with the scenario's settings."""
+    """The gain of ``method`` (a name of ``synthesis.registry.METHODS``) with the scenario's
+    settings for it."""
     entry: StaticEntry = scenario.controllers.entry(method)
     return cached_design(model_plant(scenario, entry.Qy, entry.Qu), method, entry.a)
 

@@ -26,8 +26,8 @@ from scenarios.simulation.build import build_controller, nominal_error_std
 from scenarios.simulation.gains import cache_dir
 from scenarios.simulation.loop import simulate
 
-if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
-    from synthesis.statefbk import SynthesisResult
+if TYPE_CHECKING:  # annotations only
+    from synthesis.result import SynthesisResult
 
 TWIN_VERSION = 1
 _MEMORY: dict[str, Twin] = {}
@@ -51,7 +51,7 @@ def twin_scenario(scenario: Scenario, controller: str = "mpc-tuned") -> Scenario
     tuned = scenario.controllers.mpc_tuned
     if controller != "mpc-tuned":
         tuned = dataclasses.replace(tuned, nominal_error_std=1.0)
-    elif tuned.nominal_error_std == 0.0:
+    elif tuned.nominal_error_std is None:
         tuned = dataclasses.replace(tuned, nominal_error_std=nominal_error_std(scenario))
     controllers = dataclasses.replace(scenario.controllers, mpc_tuned=tuned)
     return dataclasses.replace(scenario, name="twin", description="", seed=0, baseline="",

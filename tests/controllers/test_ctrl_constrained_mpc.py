@@ -112,7 +112,7 @@ def test_matrix_input_weight_constrained_matches_independent_qp(paper_linearise,
 
 
 def test_tuned_mpc_takes_the_constraints(paper_linearise, paper_model):
-    s = TunedMPCSettings(mpc=MPCSettings(preview=True, constrained=True, torque_limit=0.5))
+    s = TunedMPCSettings(preview=True, constrained=True, torque_limit=0.5)
     tuned = TunedMPC(s, paper_linearise)
     _, us, flags, _ = closed_loop(tuned, *paper_model)
     assert np.abs(us).max() <= 0.5 + PRIMAL_TOL and flags[0] == 1.0

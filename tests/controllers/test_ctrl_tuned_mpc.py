@@ -26,7 +26,10 @@ def run_tuned(simulate, paper_model, **tuning):
 
 def test_nominal_error_std_of_the_paper_noise(paper_model):
     assert measurement_noise_error_std(SIGMA, paper_model[0]) == pytest.approx(SIGMA * np.sqrt(2.0001), rel=1e-4)
-    assert TunedMPCSettings().nominal_error_std == pytest.approx(SIGMA * np.sqrt(2.0001), rel=1e-4)
+    # not given: the paper's noise through the near-double integrator at the settings' Ts
+    alone = TunedMPC(TunedMPCSettings(), lambda y, yd: paper_model)
+    assert alone.nominal_error_std == pytest.approx(SIGMA * np.sqrt(2.0001), rel=1e-4)
+    assert TunedMPCSettings(Ts=0.1).nominal == pytest.approx(SIGMA * np.sqrt(2.01), rel=1e-12)
 
 
 def test_q_y_follows_inverse_noise_std(simulate, paper_model):
@@ -107,7 +110,7 @@ def test_affine_model_prediction_includes_its_drift(paper_model):
     prediction is exact, the error stays 0 and Q_y rises to q_y_max; without d it would not."""
     A, B = paper_model
     d0 = np.array([2e-4, -1e-4, 3e-4, 0.0, 0.0, 0.0])
-    tuned = TunedMPC(TunedMPCSettings(mpc=MPCSettings(model="jacobian")),
+    tuned = TunedMPC(TunedMPCSettings(model="jacobian"),
                      lambda y, yd, u: (A, B, A @ np.r_[y, yd] + B @ u + d0))
     x, r = np.zeros(6), np.tile([0.01, -0.02, 0.05], (2, 1))
     for _ in range(200):
@@ -115,5 +118,19 @@ def test_affine_model_prediction_includes_its_drift(paper_model):
         x = A @ x + B @ u + d0
     d, t = tuned.diagnostics(), TunedMPCSettings()
     # every e_k = 0: the estimate only forgets its nominal start, 199 updates
-    assert d["prediction_error_std"] == pytest.approx(t.nominal_error_std * t.forgetting ** (199 / 2), rel=1e-9)
+    assert d["prediction_error_std"] == pytest.approx(t.nominal * t.forgetting ** (199 / 2), rel=1e-9)
     assert d["q_y_x"] == d["q_y_y"] == d["q_y_psi"] == TunedMPCSettings().q_y_max
+
+
+def test_per_channel_nominal_error_std_against_monte_carlo(paper_model):
+    """One std per state: the RMS std of e_k = C n_k - C A n_{k-1} against a sampled estimate;
+    six equal stds give the one-number rule."""
+    A = paper_model[0]
+    sigma = np.array([5e-5, 2e-5, 1e-4, 3e-4, 1e-4, 5e-4])
+    rng = np.random.default_rng(7)
+    n = sigma * rng.standard_normal((200_001, 6))
+    e = n[1:, :3] - n[:-1] @ A[:3].T
+    sampled = np.sqrt(np.mean(e**2))
+    assert measurement_noise_error_std(tuple(sigma), A) == pytest.approx(sampled, rel=0.01)
+    assert measurement_noise_error_std((SIGMA,) * 6, A) == pytest.approx(measurement_noise_error_std(SIGMA, A),
+                                                                         rel=1e-12)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from scenarios.cli.main import main
+from scenarios.definition.settings import shipped_scenarios
 
 RUN_H2 = ("run", "{toml}", "--controller", "h2", "--out", "{tmp}/out.rrd")
 # the S moved so that 'line 1' passes close to a singular pose of the mechanism (in reach)
@@ -43,7 +44,7 @@ class BadInput:
 CASES: tuple[BadInput, ...] = (
     # scenario name or file
     BadInput("unknown-name", ("unknown scenario 'paper-bst'", "did you mean 'paper-best'",
-                              "shipped: anisotropic-worst-case, paper-best, paper-identical, payload-heavy, payload-light, process-white, saturated"),
+                              "shipped: " + ", ".join(shipped_scenarios())),
              argv=("run", "paper-bst", "--controller", "h2")),
     BadInput("missing-file", ("scenario file", "missing.toml'", "does not exist"),
              argv=("run", "{tmp}/missing.toml", "--controller", "h2")),
@@ -123,10 +124,10 @@ CASES: tuple[BadInput, ...] = (
     BadInput("limits-negative", ("limits: max_torque", "must be a finite number > 0", "got -1.0"),
              toml="[limits]\nmax_torque = -1.0\n"),
     # trajectory and robot
-    BadInput("trajectory-out-of-reach", ("trajectory: S trajectory segment 'line 1'", "out of reach",
+    BadInput("trajectory-out-of-reach", ("trajectory: s trajectory at t = 0.000 s (segment 'line 1')", "out of reach",
                                          "|cos(theta2)| = 3.19", "allowed < 1"),
              toml="[trajectory]\ncentre_x = 0.3\n"),
-    BadInput("trajectory-near-singular", ("trajectory: S trajectory segment 'line 1'",
+    BadInput("trajectory-near-singular", ("trajectory: s trajectory at t = 0.000 s (segment 'line 1')",
                                           "singularity margin 0.142", "allowed >= 0.2"),
              toml=NEAR_SINGULAR),
     BadInput("ramp-too-long", ("trajectory: ramp = 5.0", "must lie in (0, motion / 2 = 4.0] s"),
@@ -136,7 +137,7 @@ CASES: tuple[BadInput, ...] = (
              toml="[robot]\ncrank_length = 0.05\ndistal_length = 0.05\n"),
     BadInput("robot-mass-negative", ("robot: platform_mass = -1.0", "must lie in (0.0, inf)"),
              toml="[robot]\nplatform_mass = -1.0\n"),
-    BadInput("baseline-unknown", ("baseline = 'nope'", "unknown scenario 'nope'", "shipped: anisotropic-worst-case, paper-best"),
+    BadInput("baseline-unknown", ("baseline = 'nope'", "unknown scenario 'nope'", "shipped: " + ", ".join(shipped_scenarios())),
              toml='baseline = "nope"\n', argv=("compare", "{toml}", "--out", "{tmp}")),
     # command-line options
     BadInput("controller-case", ("controller 'H2' is unknown", "did you mean 'h2'",
@@ -148,13 +149,13 @@ CASES: tuple[BadInput, ...] = (
              argv=("run", "paper-identical", "--controller", "h2", "--seed", "1.5")),
     BadInput("out-under-a-file", ("--out", "file.txt/x.rrd'", "file.txt' is a file, not a folder"),
              argv=("run", "paper-identical", "--controller", "h2", "--out", "{tmp}/file.txt/x.rrd")),
-    BadInput("out-in-proc", ("--out '/proc/x.rrd'", "folder is not writable"),
+    BadInput("out-in-proc", ("--out: recording '/proc/x.rrd'", "folder is not writable"),
              argv=("run", "paper-identical", "--controller", "h2", "--out", "/proc/x.rrd")),
     BadInput("out-is-folder", ("--out", "folder'", "is a folder, expected a .rrd file path"),
              argv=("run", "paper-identical", "--controller", "h2", "--out", "{tmp}/folder")),
     BadInput("compare-out-is-file", ("--out", "file.txt'", "is a file, not a folder"),
              argv=("compare", "paper-identical", "--out", "{tmp}/file.txt")),
-    BadInput("compare-out-in-proc", ("--out '/proc/probe.rrd'", "folder is not writable"),
+    BadInput("compare-out-in-proc", ("--out: recording '/proc/probe.rrd'", "folder is not writable"),
              argv=("compare", "paper-identical", "--out", "/proc")),
     BadInput("figure-under-a-file", ("--figure", "file.txt/f.png'", "file.txt' is a file, not a folder"),
              argv=("compare", "paper-identical", "--out", "{tmp}", "--figure", "{tmp}/file.txt/f.png"),
@@ -170,8 +171,8 @@ CASES: tuple[BadInput, ...] = (
     BadInput("synth-a-text", ("argument --a", "invalid float value: 'abc'"), argv=("synth", "--a", "abc")),
     BadInput("synth-sweep-negative", ("a: mean anisotropy level", "finite and >= 0", "got -2.0"),
              argv=("synth", "--sweep-a", "0.1,-2")),
-    BadInput("synth-Qu-zero", ("Qu", "must be finite and > 0", "got 0.0"), argv=("synth", "--qu", "0")),
-    BadInput("synth-Qy-nan", ("Qy", "must be finite and > 0", "got nan"), argv=("synth", "--qy", "nan")),
+    BadInput("synth-Qu-zero", ("Qu = 0.0", "must be a finite scalar > 0"), argv=("synth", "--qu", "0")),
+    BadInput("synth-Qy-nan", ("Qy = nan", "must be a finite scalar > 0"), argv=("synth", "--qy", "nan")),
     BadInput("synth-method", ("argument --method", "invalid choice: 'lqr'", "'h2', 'hinf', 'anisotropic'"),
              argv=("synth", "--method", "lqr")),
     BadInput("unknown-command", ("argument COMMAND", "invalid choice: 'simulate'", "'model', 'synth'"),

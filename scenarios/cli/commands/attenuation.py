@@ -11,11 +11,14 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from moving_slide.errors import BadInput
+from scenarios.cli.commands.common import naming
 from scenarios.cli.commands.synth import _levels, add_plant_arguments, plant_from_args
-from scenarios.output.report import finite_or_none
-from scenarios.simulation.gains import cached_design
-from synthesis.attenuation import DESIGNS, Comparison, compare_designs, sweep_worst_case
+
+if TYPE_CHECKING:
+    from synthesis.attenuation import Comparison
 
 DESIGN_FIELDS = ("power_gain", "power_gain_ci95", "h2_norm", "hinf_norm", "anisotropic_norm")
 
@@ -47,6 +50,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def comparison_json(comparison: Comparison) -> dict:
     """The command's JSON: disturbance kind, exact and estimated mean anisotropy; per design
     its power gain with CI and its three norms (anisotropic at the disturbance's level)."""
+    from scenarios.output.report import finite_or_none
     summary = comparison.disturbance
     return finite_or_none({
         "disturbance": {"kind": summary.kind, "mean_anisotropy": summary.mean_anisotropy,
@@ -70,15 +74,20 @@ def _table(comparison: Comparison, spec: str) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    # here, not at import: --help needs neither the robot model nor the synthesis
+    from scenarios.output.report import finite_or_none
+    from scenarios.simulation.gains import cached_design
+    from synthesis.attenuation import DESIGNS, compare_designs, sweep_worst_case
     if args.steps < 1000:
-        raise ValueError(f"--steps: must be an integer >= 1000, got {args.steps}")
+        raise BadInput(f"--steps: must be an integer >= 1000, got {args.steps}")
     if args.seed < 0:
-        raise ValueError(f"--seed: must be an integer >= 0, got {args.seed}")
+        raise BadInput(f"--seed: must be an integer >= 0, got {args.seed}")
     if args.figure is not None:
         if args.sweep_a is None:
-            raise ValueError("--figure: needs --sweep-a (the figure is power gain against a)")
+            raise BadInput("--figure: needs --sweep-a (the figure is power gain against a)")
         from scenarios.output.figure import check_figure_path
-        check_figure_path(args.figure)
+        with naming("--figure"):
+            check_figure_path(args.figure)
     plant = plant_from_args(args)
     gains = {name: cached_design(plant, name, args.a).Kx for name in DESIGNS}
     if args.sweep_a is not None:

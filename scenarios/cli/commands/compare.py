@@ -6,21 +6,28 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from scenarios.evaluation.claims import evaluate
-from scenarios.cli.commands.common import (DEFAULT_FOLDER, add_scenario_arguments, say,
-                                       scenario_and_seed, status_exit)
-from scenarios.definition.settings import CONTROLLERS, load_scenario
-from scenarios.evaluation.outcome import RunOutcome
-from scenarios.running.experiment import check_output_path, compare
-from scenarios.output.report import claims_text, comparison_json, table
+from controllers.registry import CONTROLLERS
+from moving_slide.errors import BadInput
+from scenarios.cli.commands.common import (
+    DEFAULT_FOLDER,
+    add_scenario_arguments,
+    naming,
+    say,
+    scenario_and_seed,
+    status_exit,
+)
+
+if TYPE_CHECKING:
+    from scenarios.evaluation.outcome import RunOutcome
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "compare", help="run all five controllers on a scenario and check the paper's claims",
-        description="Run mpc, mpc-tuned, h2, hinf and anisotropic on the same scenario and "
-                    "noise; print metrics and the paper's claims; write one .rrd per run.")
+        "compare", help="run every controller on a scenario and check the paper's claims",
+        description=f"Run {', '.join(CONTROLLERS)} on the same scenario and noise; print "
+                    "metrics and the paper's claims; write one .rrd per run.")
     add_scenario_arguments(parser)
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
                         help=f"folder for the recordings (default: {DEFAULT_FOLDER})")
@@ -47,6 +54,11 @@ def _progress(total: int):
 
 
 def handle(args: argparse.Namespace) -> int:
+    # here, not at import: the runs need MuJoCo, Pinocchio and Rerun, --help none of them
+    from scenarios.definition.settings import load_scenario
+    from scenarios.evaluation.claims import evaluate
+    from scenarios.output.report import claims_text, comparison_json, table
+    from scenarios.running.experiment import check_output_path, compare
     scenario, seed = scenario_and_seed(args)
     folder = args.out
     if folder is None:
@@ -54,25 +66,27 @@ def handle(args: argparse.Namespace) -> int:
         folder = DEFAULT_FOLDER
     if not folder.is_dir():
         what = "is a file, not a folder" if folder.exists() else "folder does not exist"
-        raise ValueError(f"--out {str(folder)!r}: {what}")
-    check_output_path(folder / "probe.rrd")
+        raise BadInput(f"--out {str(folder)!r}: {what}")
+    with naming("--out"):
+        check_output_path(folder / "probe.rrd")
     if args.figure is not None:
         from scenarios.output.figure import check_figure_path
-        check_figure_path(args.figure)
+        with naming("--figure"):
+            check_figure_path(args.figure)
     try:
         baseline = load_scenario(scenario.baseline) if scenario.baseline else None
-    except ValueError as error:
-        raise ValueError(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
+    except BadInput as error:
+        raise BadInput(f"{args.scenario}: baseline = {scenario.baseline!r}: {error}") from None
 
     if args.linear_samples < 1000:
-        raise ValueError(f"--linear-samples: must be an integer >= 1000, got {args.linear_samples}")
+        raise BadInput(f"--linear-samples: must be an integer >= 1000, got {args.linear_samples}")
     twin = not args.no_twin
-    outcomes = compare(scenario, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)), twin)
+    outcomes = compare(scenario, seed, folder, tuple(CONTROLLERS), _progress(len(CONTROLLERS)), twin)
     statuses = [o.log.status for o in outcomes.values()]
     base = None
     if baseline is not None and "interrupted" not in statuses:
         say(f"baseline {baseline.name} for the 'best settings' claim:")
-        base = compare(baseline, seed, folder, CONTROLLERS, _progress(len(CONTROLLERS)), twin)
+        base = compare(baseline, seed, folder, tuple(CONTROLLERS), _progress(len(CONTROLLERS)), twin)
         statuses += [o.log.status for o in base.values()]
     claims = evaluate({n: o.metrics for n, o in outcomes.items()},
                       {n: o.log for n, o in outcomes.items()},

@@ -9,14 +9,16 @@ import dataclasses
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from robot import MovingSlide, averaged_model
-from scenarios.definition.settings import Scenario, load_scenario
-from scenarios.definition.trajectory import STrajectory
-from scenarios.simulation.robot import simulated_mjcf
+from moving_slide.errors import BadInput
 from synthesis.plant import PAPER_A, PAPER_B
+
+if TYPE_CHECKING:
+    from robot.slide import MovingSlide
+    from scenarios.definition.trajectory import STrajectory
 
 PAPER_TS = 0.01                       # sampling period of eqs. (39)-(40)
 COUPLING = ((2, 3), (2, 4), (5, 3), (5, 4))   # psi-row velocity couplings of A
@@ -40,16 +42,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from robot.slide import MovingSlide  # here, not at import: Pinocchio
+    from scenarios.definition.settings import Scenario, load_scenario
+    from scenarios.simulation.robot import simulated_mjcf
     scenario = Scenario(name="default") if args.scenario is None else load_scenario(args.scenario)
     seed = scenario.seed if args.seed is None else args.seed
     if seed < 0:
-        raise ValueError(f"--seed: must be an integer >= 0, got {seed}")
+        raise BadInput(f"--seed: must be an integer >= 0, got {seed}")
     slide = MovingSlide(scenario.robot.parameters)
     if args.mjcf is not None:
         try:
             args.mjcf.write_text(simulated_mjcf(scenario, seed))
         except OSError as error:
-            raise ValueError(f"--mjcf: cannot write {args.mjcf}: {error.strerror}") from None
+            raise BadInput(f"--mjcf: cannot write {args.mjcf}: {error.strerror}") from None
         print(f"wrote {args.mjcf} (python -m mujoco.viewer --mjcf {args.mjcf})", file=sys.stderr)
         if not args.json:
             return 0
@@ -60,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
 
 def compare_with_paper(slide: MovingSlide, trajectory: STrajectory) -> dict:
     """Averaged A, B along the S at the paper's Ts, the paper's matrices and their differences."""
+    from robot.averaged import averaged_model
     ref = trajectory.sample(PAPER_TS)
     a, b = averaged_model(slide, ref.y, ref.yd, PAPER_TS)
     return {

@@ -5,13 +5,16 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import TYPE_CHECKING
 
+from moving_slide.errors import BadInput
 from synthesis.plant import GeneralisedPlant, paper_plant
-from synthesis.statefbk import SynthesisResult, design
-from synthesis.sweep import sweep
+from synthesis.registry import METHODS
+
+if TYPE_CHECKING:
+    from synthesis.result import SynthesisResult
 
 PLANTS = ["paper", "model"]
-METHODS = ["h2", "hinf", "anisotropic"]
 
 
 def _levels(text: str) -> list[float]:
@@ -27,7 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "synth", help="design a state-feedback gain (H2, H-infinity, anisotropic)",
         description="State-feedback synthesis on the generalised plant (eqs. 1-3, 13): prints "
                     "gamma, the gains Kx, Kr = -Kx E and the closed loop's norms.")
-    parser.add_argument("--method", choices=METHODS, default="anisotropic")
+    parser.add_argument("--method", choices=list(METHODS), default="anisotropic",
+                        help="; ".join(f"{name}: {m.summary}" for name, m in METHODS.items()))
     parser.add_argument("--a", type=float, default=0.25,
                         help="mean anisotropy level (design level, or the level of the "
                              "reported anisotropic norm for h2/hinf); default 0.25")
@@ -58,7 +62,7 @@ def plant_from_args(args: argparse.Namespace) -> GeneralisedPlant:
         from scenarios.definition.settings import load_scenario
         from scenarios.simulation.gains import model_plant
         return model_plant(load_scenario(args.scenario), args.qy, args.qu)
-    raise ValueError(f"--plant: must be one of {PLANTS}, got {args.plant!r}")
+    raise BadInput(f"--plant: must be one of {PLANTS}, got {args.plant!r}")
 
 
 def _summary(result: SynthesisResult) -> str:
@@ -76,6 +80,8 @@ def _summary(result: SynthesisResult) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from synthesis.statefbk import design  # here, not at import: cvxpy, which --help needs not
+    from synthesis.sweep import sweep
     plant = plant_from_args(args)
     if args.sweep_a is not None:
         result = sweep(plant, args.sweep_a)

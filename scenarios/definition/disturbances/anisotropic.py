@@ -9,7 +9,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from scenarios.definition.checks import check_finite_at_least
+from moving_slide.checks import check_finite_at_least
+from moving_slide.errors import BadInput
 from scenarios.definition.disturbances.streams import LoopOf, StreamSettings
 
 
@@ -28,7 +29,7 @@ class AnisotropicStream(StreamSettings):
         super().__post_init__()
         check_finite_at_least("mean_anisotropy", self.mean_anisotropy, 0.0)
         if self.order < 1:
-            raise ValueError(f"order: must be an integer >= 1, got {self.order!r}")
+            raise BadInput(f"order: must be an integer >= 1, got {self.order!r}")
 
     def shaping_filter(self, channels: int, rng: np.random.Generator, dt: float):
         from synthesis.shaping import anisotropic_filter

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from moving_slide.errors import BadInput
 from scenarios.definition.disturbances.streams import LoopOf, StreamSettings, in_windows
 from scenarios.definition.disturbances.white import WhiteStream
 
@@ -35,8 +36,8 @@ PAPER_WINDOWS = ((2.2, 3.2), (4.2, 5.2), (6.2, 7.2))
 
 
 def _no_loops(design: str) -> object:
-    raise ValueError(f"a worst-case disturbance of {design!r} needs the closed loops of the "
-                     "scenario's designs (run it through scenarios.simulation)")
+    raise BadInput(f"a worst-case disturbance of {design!r} needs the closed loops of the "
+                   "scenario's designs (run it through scenarios.simulation)")
 
 
 @dataclass(frozen=True)
@@ -52,14 +53,14 @@ class Disturbances:
         if self.B_xw:
             shape = (len(self.B_xw), {len(row) for row in self.B_xw})
             if shape[0] != 6 or len(shape[1]) != 1 or not next(iter(shape[1])) >= 1:
-                raise ValueError(f"B_xw: must be a 6 x m_w matrix (rows of equal length >= 1), "
-                                 f"got {shape[0]} rows of lengths {sorted(shape[1])}")
+                raise BadInput(f"B_xw: must be a 6 x m_w matrix (rows of equal length >= 1), "
+                               f"got {shape[0]} rows of lengths {sorted(shape[1])}")
         for name in STREAMS:
             getattr(self, name).stds(len(self.channels(name)))   # per-channel lengths
         for name in ("measurement", "wrench"):
             if getattr(self, name).kind == "worst-case":
-                raise ValueError(f"{name}.kind: 'worst-case' is the worst input w of a closed loop "
-                                 f"T_zw (eq. 7) and belongs to the process stream only")
+                raise BadInput(f"{name}.kind: 'worst-case' is the worst input w of a closed loop "
+                               f"T_zw (eq. 7) and belongs to the process stream only")
 
     @property
     def b_xw(self) -> np.ndarray:

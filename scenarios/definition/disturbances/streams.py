@@ -12,13 +12,15 @@ stream's own units, ``level`` the amplification inside the windows (the paper: t
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
-from scenarios.definition.checks import check_finite_at_least, check_windows
+from moving_slide.checks import check_finite_at_least
+from moving_slide.errors import BadInput
+from scenarios.definition.checks import check_windows
 
 Std = float | tuple[float, ...]
 LoopOf = Callable[[str], object]
@@ -57,14 +59,14 @@ class StreamSettings:
     def __post_init__(self) -> None:
         own = type(self).__dataclass_fields__["kind"].default
         if self.kind != own:
-            raise ValueError(f"kind: {type(self).__name__} is kind {own!r}, got {self.kind!r}")
+            raise BadInput(f"kind: {type(self).__name__} is kind {own!r}, got {self.kind!r}")
         stds = (self.std,) if isinstance(self.std, (int, float)) else self.std
         for i, value in enumerate(stds):
             where = "std" if isinstance(self.std, (int, float)) else f"std[{i}]"
             check_finite_at_least(where, value, 0.0)
         if self.scalar_std_only and not isinstance(self.std, (int, float)):
-            raise ValueError(f"std: kind {self.kind!r} takes one std for all channels (a "
-                             f"per-channel std would change its mean anisotropy), got {list(self.std)}")
+            raise BadInput(f"std: kind {self.kind!r} takes one std for all channels (a "
+                           f"per-channel std would change its mean anisotropy), got {list(self.std)}")
         check_finite_at_least("amplification", self.amplification, 1.0)
         check_windows("windows", self.windows)
 
@@ -74,12 +76,12 @@ class StreamSettings:
         return any(value > 0.0 for value in stds)
 
     def stds(self, channels: int) -> np.ndarray:
-        """The std of each of ``channels`` channels; ValueError if a list has another length."""
+        """The std of each of ``channels`` channels; BadInput if a list has another length."""
         if isinstance(self.std, (int, float)):
             return np.full(channels, float(self.std))
         if len(self.std) != channels:
-            raise ValueError(f"std: must be one number or {channels} (one per channel), got "
-                             f"{len(self.std)}")
+            raise BadInput(f"std: must be one number or {channels} (one per channel), got "
+                           f"{len(self.std)}")
         return np.asarray(self.std, dtype=float)
 
     def bursts(self, duration: float, period: float) -> tuple[tuple[float, float], ...]:

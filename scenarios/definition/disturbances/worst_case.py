@@ -10,7 +10,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from scenarios.definition.checks import check_finite_at_least
+from moving_slide.checks import check_finite_at_least
+from moving_slide.errors import BadInput
 from scenarios.definition.disturbances.streams import LoopOf, StreamSettings
 
 DESIGNS = ("h2", "hinf", "anisotropic")
@@ -30,7 +31,7 @@ class WorstCaseStream(StreamSettings):
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.design not in DESIGNS:
-            raise ValueError(f"design: must be one of {', '.join(DESIGNS)}, got {self.design!r}")
+            raise BadInput(f"design: must be one of {', '.join(DESIGNS)}, got {self.design!r}")
         check_finite_at_least("a", self.a, 0.0)
 
     def shaping_filter(self, loop_of: LoopOf):
@@ -42,6 +43,6 @@ class WorstCaseStream(StreamSettings):
         from synthesis.sampling import sample
         shaping = self.shaping_filter(loop_of)
         if shaping.channels != channels:
-            raise ValueError(f"kind 'worst-case': the loop of {self.design!r} has "
-                             f"{shaping.channels} disturbance inputs, this stream {channels}")
+            raise BadInput(f"kind 'worst-case': the loop of {self.design!r} has "
+                           f"{shaping.channels} disturbance inputs, this stream {channels}")
         return sample(shaping.filter, steps, rng)

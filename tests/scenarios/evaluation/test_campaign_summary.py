@@ -10,8 +10,7 @@ import pytest
 from scipy import stats
 
 from scenarios.evaluation.campaign_summary import summarise, t_interval, wilson_interval
-from scenarios.evaluation.columns import (claim_id, flatten, metric_columns, unflatten,
-                                          unlabelled_fields)
+from scenarios.evaluation.columns import claim_id, flatten, metric_columns, unflatten, unlabelled_fields
 from scenarios.evaluation.metrics import RunMetrics, Transients
 from scenarios.evaluation.split import ErrorSplit
 
@@ -75,7 +74,8 @@ def _rows(cell: int, scenario_scale: float) -> list[dict]:
         key = f"g{cell}-{seed}"
         for name, scale in (("h2", 1.0), ("hinf", 0.5)):
             status = "diverged" if (name == "hinf" and seed == 6) else "completed"
-            m = metrics(seed, scale * scenario_scale, "completed" if status == "completed" else "diverged at t = 1 s: x")
+            status_text = "completed" if status == "completed" else "diverged at t = 1 s: x"
+            m = metrics(seed, scale * scenario_scale, status_text)
             rows.append({"cell": cell, "seed": seed, "controller": name, "group_key": key,
                          "status_code": status, **flatten(m),
                          "claim_between": None if seed == 1 else seed % 2 == 0})

@@ -58,7 +58,8 @@ def test_every_static_boundary_is_confirmed_by_mujoco(name):
                 conservative = (found.mujoco_edge is not None and found.predicted is not None
                                 and 0 < (found.predicted - found.mujoco_edge) * np.sign(1.0 - limit)
                                 <= 3 * CONFIRM_STEP + 1e-9)
-                assert found.holds or (conservative and (name, controller, key) == ("paper-best", "hinf", "platform")), found
+                known = (name, controller, key) == ("paper-best", "hinf", "platform")
+                assert found.holds or (conservative and known), found
 
 
 def test_largest_stable_ratios_stop_at_the_first_divergence():
