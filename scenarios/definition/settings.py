@@ -1,4 +1,4 @@
-"""Scenario files (TOML): trajectory, noise, robot, plant, controller settings, timing, limits
+"""Scenario files (TOML): trajectory, disturbances, robot, plant, controller settings, timing, limits
 — validated on load, every error a one-line ``BadInput`` naming the field and the allowed range.
 
 ``[robot]`` is what the MuJoCo robot and every controller share (geometry, inertia, the drives'
@@ -27,7 +27,7 @@ from moving_slide.errors import BadInput
 from robot import PlantDifferences, SlideParameters
 from robot.mjcf import MJCF_INTEGRATORS as INTEGRATORS
 from scenarios.definition.budget import check_run_budget, check_substeps
-from scenarios.definition.disturbances import NoiseSettings
+from scenarios.definition.disturbances import STREAMS, Disturbances
 from scenarios.definition.effort import needed_torque
 from scenarios.definition.files import check_input_file, check_name, read_toml
 from scenarios.definition.tables import did_you_mean, from_table
@@ -134,7 +134,7 @@ class Scenario:
     baseline: str = ""  # a scenario this one claims to improve on (e.g. paper-best vs paper-identical)
     timing: TimingSettings = TimingSettings()
     trajectory: Trajectory = STrajectory()  # any kind of scenarios.definition.trajectory.KINDS
-    noise: NoiseSettings = NoiseSettings()
+    disturbance: Disturbances = Disturbances()
     robot: RobotSettings = RobotSettings()
     plant: PlantDifferences = PlantDifferences()
     controllers: ControllerSettings = ControllerSettings()
@@ -162,10 +162,20 @@ class Scenario:
                              f"at Ts = {self.timing.Ts:g} s), allowed <= {MAX_STEPS:.0e} ({hint})")
         check_run_budget(steps, self.timing.substeps,
                          max(self.controllers.mpc.horizon, self.controllers.mpc_tuned.horizon))
-        for i, (start, end) in enumerate(self.noise.windows):
-            if end > self.duration + 1e-12:
-                raise BadInput(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
-                                 f"allowed within [0, {self.duration:g}] s")
+        for name in STREAMS:
+            stream = getattr(self.disturbance, name)
+            span, what = ((self.trajectory.duration, "each traversal") if stream.every_traversal
+                          else (self.duration, "the run"))
+            for i, (start, end) in enumerate(stream.windows):
+                if end > span + 1e-12:
+                    raise BadInput(f"disturbance.{name}.windows[{i}]: [{start:g}, {end:g}] ends "
+                                   f"after {what}, allowed within [0, {span:g}] s")
+        position_rows = self.disturbance.b_xw[:3].any()
+        if self.disturbance.process.active and position_rows and self.timing.substeps % 2:
+            raise BadInput(f"timing.physics_step = {self.timing.physics_step!r}: the process "
+                           f"disturbance's position rows are realised as a wrench pulse pair over "
+                           f"the two halves of Ts, which needs an even number of physics steps per "
+                           f"Ts, got {self.timing.substeps}")
         try:
             self.trajectory.check_period(self.timing.Ts)
             self.trajectory.check_reach(self.robot.parameters)
@@ -307,9 +317,10 @@ def load_scenario(name_or_path: str) -> Scenario:
     >>> scenario = load_scenario("paper-identical")
     >>> scenario.timing.Ts, scenario.controllers.mpc.horizon, scenario.controllers.h2.Qy
     (0.01, 10, 0.05)
-    >>> pushed = dataclasses.replace(scenario, name="pushed",
-    ...                              noise=dataclasses.replace(scenario.noise, process_std=0.01))
-    >>> pushed.noise.process_std, pushed.noise.measurement_std
+    >>> disturbance = scenario.disturbance
+    >>> pushed = dataclasses.replace(scenario, name="pushed", disturbance=dataclasses.replace(
+    ...     disturbance, process=dataclasses.replace(disturbance.process, std=0.01)))
+    >>> pushed.disturbance.process.std, pushed.disturbance.measurement.std
     (0.01, 5e-05)
     """
     path = scenario_path(name_or_path)

@@ -118,7 +118,9 @@ def coerce(value: Any, hint: Any, where: str) -> Any:
     if isinstance(hint, type) and isinstance(value, hint):  # built already (a trajectory by its kind)
         return value
     if dataclasses.is_dataclass(hint):
-        return from_table(hint, value, where)
+        # a polymorphic field (a disturbance stream) picks its class from the table itself
+        chooser = getattr(hint, "table_class", None)
+        return from_table(hint if chooser is None else chooser(value, where), value, where)
     if isinstance(hint, type) and isinstance(value, hint):  # built already (a trajectory kind)
         return value
     if isinstance(hint, type) and not isinstance(value, Mapping):  # a value where a table belongs
@@ -140,7 +142,9 @@ def from_table(cls: type[T], table: Any, where: str) -> T:
             raise BadInput(
                 f"{where}.{shown}: unknown key{did_you_mean(key, names)}; allowed: {', '.join(names)}"
             )
-    values = {key: coerce(value, hints[key], f"{where}.{key}") for key, value in table.items()}
+    defaults = {f.name: f.default for f in dataclasses.fields(cls)}
+    values = {key: coerce(_over_default(value, defaults[key]), hints[key], f"{where}.{key}")
+              for key, value in table.items()}
     try:
         built = cls(**values)
     except ValueError as error:
@@ -164,6 +168,21 @@ def canonical_keys(table: Mapping[str, Any], where: str) -> dict[str, Any]:
         seen[name] = key
         canonical[name] = value
     return canonical
+
+
+def _over_default(value: Any, default: Any) -> Any:
+    """A sub-table fills in from the field's default instance (when it is of the kind the
+    table names): ``[disturbance.measurement] windows = ...`` keeps the default std."""
+    if not (isinstance(value, Mapping) and dataclasses.is_dataclass(default)):
+        return value
+    if value.get("kind", getattr(default, "kind", None)) != getattr(default, "kind", None):
+        return value
+    # only what the field's default sets apart from its class's own defaults (the rest the
+    # class fills in itself, and the finite-value net then sees only what a file wrote)
+    base = {f.name: getattr(default, f.name) for f in dataclasses.fields(default)
+            if f.init and getattr(default, f.name) != f.default
+            and not dataclasses.is_dataclass(getattr(default, f.name))}
+    return {**base, **value}
 
 
 def _written(hint: Any) -> tuple[Any, ...]:

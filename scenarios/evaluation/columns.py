@@ -33,11 +33,22 @@ UNITS: dict[str, str] = {
     "burst_rms_torque_rate": "Nm_per_s",
     "quiet_rms_torque_rate": "Nm_per_s",
     "max_loop_violation": "m",
+    "max_position_error": "m",
+    "burst_oscillation": "Nm",
+    "quiet_oscillation": "Nm",
     "wall_s": "",  # already named with its unit
     "max_abs_torque": "Nm",
     "saturated_fraction": "",     # a share of the steps
     "saturation_bursts": "",      # a count
     "longest_saturation_s": "",   # already named with its unit
+}
+# nested dataclass fields: one column per sub-field, named <field>_<sub-field>_<unit>
+NESTED_UNITS: dict[str, dict[str, str]] = {
+    "transients": {"excess": "m", "steady": "m", "kept": "", "excluded": ""},
+    "split": {"lag_rms_position": "m", "lag_rms_angle": "rad", "disturbance_rms_position": "m",
+              "disturbance_rms_angle": "rad", "disturbance_rms_torque": "Nm",
+              "disturbance_rms_torque_rate": "Nm_per_s", "burst_disturbance_rms_position": "m",
+              "attenuation_ratio": "", "ratio_stream": "", "disturbance_rms": ""},
 }
 
 
@@ -56,8 +67,11 @@ def _name(field: str, unit: str) -> str:
 def unlabelled_fields() -> list[str]:
     """Fields of RunMetrics that have no unit here (must be empty)."""
     hints = _hints()
-    return [f.name for f in dataclasses.fields(RunMetrics)
-            if not _is_per_axis(hints[f.name]) and f.name not in UNITS]
+    missing = [f.name for f in dataclasses.fields(RunMetrics)
+               if not _is_per_axis(hints[f.name]) and f.name not in UNITS and f.name not in NESTED_UNITS]
+    for name, units in NESTED_UNITS.items():
+        missing += [f"{name}.{f.name}" for f in dataclasses.fields(hints[name]) if f.name not in units]
+    return missing
 
 
 def metric_columns() -> list[str]:
@@ -66,6 +80,8 @@ def metric_columns() -> list[str]:
     for f in dataclasses.fields(RunMetrics):
         if _is_per_axis(hints[f.name]):
             names += [_name(f"{f.name}_{axis}", AXIS_UNITS[axis]) for axis in AXES]
+        elif f.name in NESTED_UNITS:
+            names += [_name(f"{f.name}_{sub}", unit) for sub, unit in NESTED_UNITS[f.name].items()]
         else:
             names.append(_name(f.name, UNITS[f.name]))
     return names
@@ -79,6 +95,9 @@ def flatten(metrics: RunMetrics) -> dict[str, Any]:
         if _is_per_axis(hints[f.name]):
             for axis in AXES:
                 row[_name(f"{f.name}_{axis}", AXIS_UNITS[axis])] = value[axis]
+        elif f.name in NESTED_UNITS:
+            for sub, unit in NESTED_UNITS[f.name].items():
+                row[_name(f"{f.name}_{sub}", unit)] = getattr(value, sub)
         else:
             row[_name(f.name, UNITS[f.name])] = value
     return row
@@ -90,6 +109,9 @@ def unflatten(row: dict[str, Any]) -> RunMetrics:
     for f in dataclasses.fields(RunMetrics):
         if _is_per_axis(hints[f.name]):
             values[f.name] = {axis: row[_name(f"{f.name}_{axis}", AXIS_UNITS[axis])] for axis in AXES}
+        elif f.name in NESTED_UNITS:
+            values[f.name] = hints[f.name](**{sub: row[_name(f"{f.name}_{sub}", unit)]
+                                              for sub, unit in NESTED_UNITS[f.name].items()})
         else:
             values[f.name] = row[_name(f.name, UNITS[f.name])]
     return RunMetrics(**values)

@@ -26,12 +26,14 @@ from scenarios.definition.reference import scenario_reference
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.evaluation.metrics import run_metrics
 from scenarios.evaluation.outcome import RunOutcome
+from scenarios.evaluation.split import NO_SPLIT, error_split
 from scenarios.simulation.build import build_controller, check_buildable
 from scenarios.simulation.loop import simulate
 from scenarios.simulation.runlog import RunLog
+from scenarios.simulation.twin import noise_free_twin
 
-if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
-    from synthesis.statefbk import SynthesisResult
+if TYPE_CHECKING:  # annotations only
+    from synthesis.result import SynthesisResult
 
 
 def check_output_path(path: Path | None) -> None:
@@ -106,20 +108,20 @@ def _signals_deferred() -> Iterator[list[int]]:
 
 def run_one(scenario: Scenario, controller: str | Controller, seed: int,
             out: Path | None = None, *, gains: SynthesisResult | None = None,
-            record_if: Callable[[RunLog], bool] | None = None) -> RunOutcome:
+            record_if: Callable[[RunLog], bool] | None = None, twin: bool = True) -> RunOutcome:
     """Simulate one controller on a scenario against MuJoCo, measure the run, record it.
 
     Parameters
     ----------
     scenario : Scenario
-        What to run: trajectory, noise, timing, robot, limits and the controllers' settings.
+        What to run: trajectory, disturbances, timing, robot, limits and the controllers' settings.
     controller : str or Controller
         A registered name (``controllers.registry.CONTROLLERS``), built with the scenario's
         settings for it, or an object of your own that follows the
         ``controllers.base.Controller`` protocol (``name``, ``horizon``, ``reset()``,
         ``step(x, r)``, ``diagnostics()``).
     seed : int
-        Seed of the noise: the same seed draws the same noise whatever the controller.
+        Seed of the disturbances: the same seed draws the same samples whatever the controller.
     out : Path, optional
         The ``.rrd`` recording to write (its folder is created); ``None``: no recording,
         and Rerun is not imported.
@@ -127,6 +129,10 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
         A static controller's design, when the caller has it (campaigns).
     record_if : callable, optional
         Record only runs whose log passes it (a campaign's ``--record failed``).
+    twin : bool
+        With a registered controller and some disturbance on, the metrics carry the error
+        split against the noise-free twin (``metrics.split``; cached per scenario and
+        controller, :mod:`scenarios.simulation.twin`); False: no split (faster).
 
     Returns
     -------
@@ -144,11 +150,11 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
 
     Examples
     --------
-    >>> from scenarios.definition.disturbances import NoiseSettings
+    >>> from scenarios.definition.disturbances import Disturbances, WhiteStream
     >>> from scenarios.definition.settings import Scenario
     >>> from scenarios.definition.trajectory import STrajectory
     >>> short = Scenario(name="short", trajectory=STrajectory(rest=0.1, motion=1.0, ramp=0.25),
-    ...                  noise=NoiseSettings(windows=((0.5, 0.7),)))
+    ...                  disturbance=Disturbances(measurement=WhiteStream(std=5e-5, windows=((0.5, 0.7),))))
     >>> outcome = run_one(short, "mpc", seed=1)
     >>> outcome.log.status, outcome.log.steps
     ('completed', 121)
@@ -176,7 +182,13 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
         with _signals_deferred() as pending:
             write_recording(out, log, _link_points(slide, log.y), reference.path)
         recording = str(out)
-    outcome = RunOutcome(controller=law.name, metrics=run_metrics(log), recording=recording, log=log)
+    split = NO_SPLIT
+    if (twin and isinstance(controller, str) and scenario.disturbance.active()
+            and log.status != "interrupted"):
+        entry = scenario.controllers.entry(controller)
+        split = error_split(log, noise_free_twin(scenario, controller, gains, seed), entry.Qy, entry.Qu)
+    outcome = RunOutcome(controller=law.name, metrics=run_metrics(log, split), recording=recording,
+                         log=log)
     if pending and log.status != "interrupted":
         raise InterruptedAfterRun(outcome, pending[0])
     return outcome
@@ -213,16 +225,16 @@ def check_recordings(paths: list[Path], steps: int) -> None:
 
 
 def compare(scenario: Scenario, seed: int, folder: Path | None = None,
-            controllers: tuple[str, ...] = CONTROLLERS, progress=None, tag: str = ""
-            ) -> dict[str, RunOutcome]:
-    """Several controllers on the same scenario and seed (hence the same noise), one after
-    another, each as :func:`run_one`.
+            controllers: tuple[str, ...] = CONTROLLERS, progress=None, tag: str = "",
+            twin: bool = True) -> dict[str, RunOutcome]:
+    """Several controllers on the same scenario and seed (hence the same disturbances), one
+    after another, each as :func:`run_one` (``twin``: the error split, as there).
 
     Parameters
     ----------
     scenario : Scenario
     seed : int
-        Seed of the noise, the same for every controller.
+        Seed of the disturbances, the same for every controller.
     folder : Path, optional
         Where to write one ``SCENARIO-CONTROLLER-seedN.rrd`` per run; ``None``: no recordings.
     controllers : tuple of str
@@ -239,11 +251,11 @@ def compare(scenario: Scenario, seed: int, folder: Path | None = None,
 
     Examples
     --------
-    >>> from scenarios.definition.disturbances import NoiseSettings
+    >>> from scenarios.definition.disturbances import Disturbances, WhiteStream
     >>> from scenarios.definition.settings import Scenario
     >>> from scenarios.definition.trajectory import STrajectory
     >>> short = Scenario(name="short", trajectory=STrajectory(rest=0.1, motion=1.0, ramp=0.25),
-    ...                  noise=NoiseSettings(windows=((0.5, 0.7),)))
+    ...                  disturbance=Disturbances(measurement=WhiteStream(std=5e-5, windows=((0.5, 0.7),))))
     >>> outcomes = compare(short, seed=1, controllers=("mpc", "h2"))
     >>> {name: o.log.status for name, o in outcomes.items()}
     {'mpc': 'completed', 'h2': 'completed'}
@@ -256,7 +268,8 @@ def compare(scenario: Scenario, seed: int, folder: Path | None = None,
     outcomes: dict[str, RunOutcome] = {}
     for name in controllers:
         try:
-            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed, tag))
+            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed, tag),
+                              twin=twin)
         except InterruptedAfterRun as stop:
             if progress is not None:
                 progress(name, stop.outcome)

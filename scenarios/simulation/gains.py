@@ -42,7 +42,7 @@ from scenarios.definition.files import write_text_atomically
 from scenarios.definition.settings import Scenario
 from synthesis.plant import GeneralisedPlant
 from synthesis.result import SynthesisResult, closed_loop
-from synthesis.sysnorm import h2_norm, hinf_norm
+from synthesis.sysnorm import StateSpace, h2_norm, hinf_norm
 
 CACHE_VERSION = 2  # 2: rounded design problem, key stored in the file
 SIGNIFICANT_DIGITS = 12
@@ -76,13 +76,15 @@ def averaged_plant_matrices(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]
 
 
 def model_plant(scenario: Scenario, qy: float, qu: float) -> GeneralisedPlant:
-    """The generalised plant (eqs. 1-3, 13) of the averaged model, B_xw = I, C = [I 0] (eq. 41)."""
+    """The generalised plant (eqs. 1-3, 13) of the averaged model, the scenario's B_xw (default
+    I, eq. 41), C = [I 0]."""
     A, B = averaged_plant_matrices(scenario)
-    return GeneralisedPlant(A=A, B=B, B_xw=np.eye(6), C=np.eye(3, 6), Qy=qy, Qu=qu,
-                            Ts=scenario.timing.Ts)
+    return GeneralisedPlant(A=A, B=B, B_xw=scenario.disturbance.b_xw, C=np.eye(3, 6), Qy=qy,
+                            Qu=qu, Ts=scenario.timing.Ts)
 
 
-def _cache_dir() -> Path | None:
+def cache_dir() -> Path | None:
+    """The cache folder (MOVING_SLIDE_CACHE, default ~/.cache/moving-slide), None when off."""
     setting = os.environ.get("MOVING_SLIDE_CACHE", "")
     if setting.lower() == "off":
         return None
@@ -156,7 +158,7 @@ def design(plant: GeneralisedPlant, method: str, a: float) -> SynthesisResult:
 
 def cached_design(plant: GeneralisedPlant, method: str, a: float) -> SynthesisResult:
     """``synthesis.statefbk.design`` through the disk cache."""
-    directory = _cache_dir()
+    directory = cache_dir()
     key = _key(method, a, plant)
     path = directory / f"{method}-{key}.json" if directory else None
     if path is not None and path.is_file():
@@ -179,6 +181,12 @@ def scenario_gains(scenario: Scenario, method: str) -> SynthesisResult:
     settings for it."""
     entry: StaticEntry = scenario.controllers.entry(method)
     return cached_design(model_plant(scenario, entry.Qy, entry.Qu), method, entry.a)
+
+
+def design_loop(scenario: Scenario, method: str) -> StateSpace:
+    """T_zw (eq. 7) of the static design ``method`` with the scenario's weights for it."""
+    entry: StaticEntry = scenario.controllers.entry(method)
+    return closed_loop(model_plant(scenario, entry.Qy, entry.Qu), scenario_gains(scenario, method).Kx)
 
 
 def design_key(scenario: Scenario, method: str) -> str:

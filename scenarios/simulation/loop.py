@@ -1,10 +1,12 @@
 """The stepping loop: each Ts, read MuJoCo's state, sense it (encoders, delay), add the
-scenario's noise, call the controller, hold its torques over the physics substeps.
+measurement noise, call the controller, hold its torques over the physics substeps with the
+process disturbance (eq. 1, as a wrench pulse pair, :mod:`scenarios.simulation.process`) and
+the platform wrench.
 
 The MuJoCo robot is the scenario's simulated one (:mod:`scenarios.simulation.robot`: the
 ``[plant]`` differences the controllers do not know, drives saturating at the torque limit);
 the torque the drives applied is logged beside the commanded one. ``simulate`` is a pure
-function of (scenario, controller, seed): the noise and the randomised robot are drawn up front
+function of (scenario, controller, seed): the disturbances and the randomised robot are drawn up front
 from the seed, the plant is built fresh, and nothing global is touched. It never raises for
 a run that goes wrong: a divergence (non-finite state or torque, tracking error beyond the
 scenario's limits, a pose near a singularity, a ``StateError`` from the model or the
@@ -25,9 +27,11 @@ import numpy as np
 from controllers import Controller
 from moving_slide.errors import StateError
 from robot import MovingSlide
-from scenarios.definition.disturbances import draw_noise
+from scenarios.definition.disturbances import STREAMS, draw_disturbances
 from scenarios.definition.settings import Scenario
 from scenarios.definition.trajectory import ReferenceSamples
+from scenarios.simulation.gains import design_loop
+from scenarios.simulation.process import WrenchRealisation
 from scenarios.simulation.robot import Sensor, build_plant, robot_description, simulated_slide
 from scenarios.simulation.runlog import RunLog
 
@@ -84,9 +88,17 @@ def simulate(
     Ts = scenario.timing.Ts
     t = reference.t
     steps = t.size
-    noise = draw_noise(scenario.noise, t, seed)
+    disturbance = scenario.disturbance
+    period = scenario.trajectory.duration + Ts  # one traversal (scenario_reference)
+    drawn = draw_disturbances(disturbance, t, seed, period,
+                              lambda design: design_loop(scenario, design), Ts).samples
+    measurement, process, wrench = (drawn[name] for name in STREAMS)
     robot = simulated_slide(scenario, seed)
-    plant = build_plant(scenario, robot)
+    # the pulse pair acts through the simulated robot's own M_y, so that w enters it as B_xw w;
+    # with a process disturbance the plant steps in halves of Ts
+    realisation = (WrenchRealisation(robot, disturbance.b_xw, Ts) if disturbance.process.active
+                   else None)
+    plant = build_plant(scenario, robot, halves=realisation is not None)
     plant.reset(reference.y[0], reference.yd[0])
     sensor = Sensor(robot.differences, robot, Ts)
     sensor.reset(reference.y[0])
@@ -100,6 +112,7 @@ def simulate(
     u_log = np.full((steps, 4), np.nan)
     applied = np.full((steps, 4), np.nan)
     violation = np.full(steps, np.nan)
+    pulses = np.zeros((steps, 2, 3))
     extras: dict[str, list[float]] = {}
     status = "completed"
     k = 0
@@ -109,7 +122,7 @@ def simulate(
             for k in range(steps):
                 y, yd = plant.state()
                 x = np.concatenate((y, yd))
-                x_meas = sensor.measure(plant, x) + noise.measurement[k]
+                x_meas = sensor.measure(plant, x) + measurement[k]
                 r = windows[k:k + horizon + 1]
                 u = controller.step(x_meas, r)
                 y_log[k], yd_log[k], measured[k], u_log[k] = y, yd, x_meas, u
@@ -121,7 +134,12 @@ def simulate(
                 if why:
                     status = f"diverged at t = {t[k]:.2f} s: {why}"
                     break
-                plant.step(u, platform_wrench=noise.process[k])
+                if realisation is None:
+                    plant.step(u, platform_wrench=wrench[k])
+                else:
+                    pulses[k] = realisation.wrenches(y, yd, u, process[k])
+                    plant.step(u, platform_wrench=pulses[k, 0] + wrench[k])
+                    plant.step(u, platform_wrench=pulses[k, 1] + wrench[k])
                 applied[k] = plant.applied_torque
                 violation[k] = plant.loop_violation()
             else:
@@ -150,10 +168,14 @@ def simulate(
         yd=yd_log[:done],
         measured=measured[:done],
         u=u_log[:done],
+        disturbances={name: drawn[name][:done] for name in disturbance.active()},
+        disturbance_labels={name: tuple(f"{c} [{u}]" if u else c for c, u in
+                                        zip(disturbance.channels(name), disturbance.units(name)))
+                            for name in disturbance.active()},
+        process_wrench=pulses[:done],
         applied=applied[:done],
         torque_limit=scenario.robot.torque_limit,
         robot=robot_description(scenario, robot),
-        noise_std=(noise.level * max(scenario.noise.measurement_std, scenario.noise.process_std))[:done],
         loop_violation=violation[:done],
         marks=reference.marks,
         noise_windows=reference.noise_windows,

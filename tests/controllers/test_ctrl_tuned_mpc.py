@@ -72,6 +72,39 @@ def test_untuned_start_and_reset_equal_plain_mpc(paper_model):
     np.testing.assert_allclose(tuned.step(x, r), plain.step(x, r), rtol=1e-12)
 
 
+def test_eq22_law_gives_the_inverse_variance(simulate, paper_model):
+    """weight_law "eq22" (Q_y ~ C_y^-1 on the square-root weight): ten times the noise std gives
+    a hundredth of q_nom; the general path with the default law equals the fast one."""
+    _, (_, _, q) = run_tuned(simulate, paper_model, q_y_min=1e-4, q_y_max=0.5, weight_law="eq22")
+    assert np.median(q[50:100]) == pytest.approx(0.05, rel=0.2)
+    assert np.median(q[150:200]) == pytest.approx(0.0005, rel=0.3)
+
+
+def test_full_covariance_weight_is_the_matrix_function(paper_model):
+    """covariance "full": Q_y = q_nom (sigma^2 C_y^-1)^(1/2) of the whole C_y, clipped on its
+    eigenvalues; with uncorrelated errors its diagonal is the diagonal law's."""
+    settings = TunedMPCSettings(nominal_error_std=1e-4, covariance="full", q_y_min=1e-4, q_y_max=10.0)
+    tuned = TunedMPC(settings, lambda y, yd: paper_model)
+    rng = np.random.default_rng(2)
+    mix = np.array([[1.0, 0.0, 0.0], [0.9, 0.4, 0.0], [0.0, 0.0, 2.0]]) * 1e-4
+    for _ in range(400):
+        tuned._update(mix @ rng.standard_normal(3))
+    C = tuned._covariance
+    values, vectors = np.linalg.eigh(C)
+    expected = (vectors * (0.05 * 1e-4 / np.sqrt(values))) @ vectors.T
+    np.testing.assert_allclose(tuned._Q, expected, rtol=1e-12)
+    assert abs(tuned._Q[0, 1]) > 0.1 * tuned._Q[0, 0]            # correlated errors turn the weight
+    diagonal = TunedMPC(TunedMPCSettings(nominal_error_std=1e-4), lambda y, yd: paper_model)
+    general = TunedMPC(TunedMPCSettings(nominal_error_std=1e-4, weight_law="sqrt"), lambda y, yd: paper_model)
+    for _ in range(50):
+        e = 1e-4 * rng.standard_normal(3)
+        diagonal._update(e)
+        general._update_general(e)
+    np.testing.assert_allclose(general._q, diagonal._q, rtol=1e-12)
+    with pytest.raises(ValueError, match="weight_law = 'cube': must be one of sqrt, eq22"):
+        TunedMPCSettings(weight_law="cube")
+
+
 def test_affine_model_prediction_includes_its_drift(paper_model):
     """model = "jacobian": yhat_{k+1} = C (A x_k + B u_k + d_k). On a plant with that drift the
     prediction is exact, the error stays 0 and Q_y rises to q_y_max; without d it would not."""
@@ -87,3 +120,17 @@ def test_affine_model_prediction_includes_its_drift(paper_model):
     # every e_k = 0: the estimate only forgets its nominal start, 199 updates
     assert d["prediction_error_std"] == pytest.approx(t.nominal * t.forgetting ** (199 / 2), rel=1e-9)
     assert d["q_y_x"] == d["q_y_y"] == d["q_y_psi"] == TunedMPCSettings().q_y_max
+
+
+def test_per_channel_nominal_error_std_against_monte_carlo(paper_model):
+    """One std per state: the RMS std of e_k = C n_k - C A n_{k-1} against a sampled estimate;
+    six equal stds give the one-number rule."""
+    A = paper_model[0]
+    sigma = np.array([5e-5, 2e-5, 1e-4, 3e-4, 1e-4, 5e-4])
+    rng = np.random.default_rng(7)
+    n = sigma * rng.standard_normal((200_001, 6))
+    e = n[1:, :3] - n[:-1] @ A[:3].T
+    sampled = np.sqrt(np.mean(e**2))
+    assert measurement_noise_error_std(tuple(sigma), A) == pytest.approx(sampled, rel=0.01)
+    assert measurement_noise_error_std((SIGMA,) * 6, A) == pytest.approx(measurement_noise_error_std(SIGMA, A),
+                                                                         rel=1e-12)

@@ -35,7 +35,7 @@ from scenarios.output.recording import read_recording_summary
 from scenarios.simulation import gains
 
 CONSOLE = Path(sys.executable).with_name("moving-slide")
-SHORT = "[trajectory]\nmotion = 2.0\nramp = 0.5\nrest = 0.2\n[noise]\nwindows = []\n"
+SHORT = "[trajectory]\nmotion = 2.0\nramp = 0.5\nrest = 0.2\n[disturbance.measurement]\nwindows = []\n"
 
 
 def _write(tmp: Path, name: str, text: str) -> Path:
@@ -68,7 +68,7 @@ def test_huge_torques_give_metrics_without_warnings(tmp_path: Path, monkeypatch)
     real = MPC.step
     monkeypatch.setattr(MPC, "step", lambda self, x, r: real(self, x, r) * 1e306)
     scenario = scenario_from_dict({"name": "huge", "trajectory": {"motion": 2.0, "ramp": 0.5},
-                                   "noise": {"windows": []}}, "huge")
+                                   "disturbance": {"measurement": {"windows": []}}}, "huge")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         outcome = experiment.run_one(scenario, "mpc", 1, None)
@@ -84,7 +84,7 @@ def test_a_step_that_overflows_ends_the_run_as_diverged(tmp_path: Path, monkeypa
         return np.full(4, 1e308) * real(self, x, r).size  # overflows: FloatingPointError
     monkeypatch.setattr(MPC, "step", overflowing)
     scenario = scenario_from_dict({"name": "overflow", "trajectory": {"motion": 2.0, "ramp": 0.5},
-                                   "noise": {"windows": []}}, "overflow")
+                                   "disturbance": {"measurement": {"windows": []}}}, "overflow")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # any RuntimeWarning fails the test
         outcome = experiment.run_one(scenario, "mpc", 1, tmp_path / "o.rrd")
@@ -169,7 +169,7 @@ def test_a_failed_rename_names_the_whole_file_and_temporaries_never_stay(tmp_pat
         raise OSError(18, "Invalid cross-device link")
     monkeypatch.setattr(files.os, "replace", refuse)
     scenario = scenario_from_dict({"name": "rename", "trajectory": {"motion": 2.0, "ramp": 0.5},
-                                   "noise": {"windows": []}}, "rename")
+                                   "disturbance": {"measurement": {"windows": []}}}, "rename")
     with pytest.raises(OSError, match=r"the whole file is at .*\.rename-mpc\.rrd\.[0-9a-f]{8}\.partial"):
         experiment.run_one(scenario, "mpc", 0, tmp_path / "rename-mpc.rrd")
     (partial,) = tmp_path.glob(".*.partial")

@@ -30,8 +30,8 @@ seed = 1
 rest = 0.2
 motion = 2.0
 ramp = 0.5
-[noise]
-measurement_std = 5e-5
+[disturbance.measurement]
+std = 5e-5
 amplification = 10.0
 windows = [[0.6, 0.9], [1.3, 1.6]]
 """

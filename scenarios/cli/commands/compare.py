@@ -35,6 +35,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--figure", type=Path, default=None, metavar="FILE.png",
                         help="also draw a Fig.-3-style figure (needs matplotlib: pip install "
                              "'moving-slide[figure]')")
+    parser.add_argument("--no-twin", action="store_true",
+                        help="skip the noise-free twins (no error split, faster)")
+    parser.add_argument("--linear-samples", type=int, default=200_000, metavar="N",
+                        help="samples of the linear-plant attenuation claims (default 2e5)")
     parser.set_defaults(handler=handle)
 
 
@@ -84,15 +88,19 @@ def handle(args: argparse.Namespace) -> int:
         with naming("--figure"):
             check_figure_path(args.figure)
 
+    if args.linear_samples < 1000:
+        raise BadInput(f"--linear-samples: must be an integer >= 1000, got {args.linear_samples}")
+    twin = not args.no_twin
     outcomes: dict[str, RunOutcome] = {}
     base_outcomes: dict[str, RunOutcome] = {}
     try:
-        compare(scenario, seed, folder, tuple(CONTROLLERS), _progress(len(CONTROLLERS), outcomes))
+        compare(scenario, seed, folder, tuple(CONTROLLERS), _progress(len(CONTROLLERS), outcomes),
+                twin=twin)
         statuses = [o.log.status for o in outcomes.values()]
         if baseline is not None and "interrupted" not in statuses:
             say(f"baseline {baseline.name} for the 'best settings' claim:")
             compare(baseline, seed, folder, tuple(CONTROLLERS),
-                    _progress(len(CONTROLLERS), base_outcomes), tag)
+                    _progress(len(CONTROLLERS), base_outcomes), tag, twin=twin)
     except BaseException:  # the runs that finished still print their metrics
         if outcomes:
             emit(json.dumps(comparison_json(scenario.name, seed, outcomes, [])) if args.json
@@ -103,7 +111,7 @@ def handle(args: argparse.Namespace) -> int:
     claims = evaluate({n: o.metrics for n, o in outcomes.items()},
                       {n: o.log for n, o in outcomes.items()},
                       None if base is None else {n: o.metrics for n, o in base.items()},
-                      baseline.name if baseline is not None else "")
+                      baseline.name if baseline is not None else "", scenario, args.linear_samples)
     if args.figure is not None and outcomes:  # files first: a closed stdout costs none of them
         from scenarios.output.figure import draw_comparison
         draw_comparison(args.figure, scenario, {n: o.log for n, o in outcomes.items()})

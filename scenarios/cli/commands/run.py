@@ -26,6 +26,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help=f"one of: {', '.join(CONTROLLERS)}")
     parser.add_argument("--out", type=Path, default=None, metavar="FILE.rrd",
                         help=f"recording (default: {DEFAULT_FOLDER}/SCENARIO-NAME-seedN.rrd)")
+    parser.add_argument("--no-twin", action="store_true",
+                        help="skip the noise-free twin (no error split, faster)")
     parser.set_defaults(handler=handle)
 
 
@@ -42,7 +44,7 @@ def handle(args: argparse.Namespace) -> int:
         out = recording_path(DEFAULT_FOLDER, scenario, name, seed)
     with naming("--out"):
         check_recordings([out], round(scenario.duration / scenario.timing.Ts))
-    outcome = run_one(scenario, name, seed, out)
+    outcome = run_one(scenario, name, seed, out, twin=not args.no_twin)
     if args.json:
         emit(json.dumps({"scenario": scenario.name, "seed": seed, "controller": name,
                          **outcome_json(outcome)}))

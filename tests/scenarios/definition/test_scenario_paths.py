@@ -26,13 +26,13 @@ from scenarios.definition.trajectory import (
 
 WAYPOINTS = {"kind": "waypoints", "points": [[0.0, 0.0, 0.0], [0.03, 0.01, 0.1], [0.0, 0.03, -0.05]],
              "max_speed": 0.02, "max_angular_speed": 0.2}
-QUIET = {"windows": [[1.0, 1.5]]}  # inside every short path here
+QUIET = {"measurement": {"windows": [[1.0, 1.5]]}}  # inside every short path here
 POSE = re.compile(r"at t = (\d+\.\d{3}) s \(segment '[^']+'\), pose \(x, y, psi\) = "
                   r"\((-?\d\.\d{4}) m, (-?\d\.\d{4}) m, (-?\d\.\d{4}) rad\)")
 
 
 def _scenario(trajectory: dict, **rest):
-    return scenario_from_dict({"name": "mine", "trajectory": trajectory, "noise": QUIET, **rest}, "mine.toml")
+    return scenario_from_dict({"name": "mine", "trajectory": trajectory, "disturbance": QUIET, **rest}, "mine.toml")
 
 
 @pytest.mark.parametrize("table, cls", [
@@ -137,7 +137,7 @@ def _write(folder, rows, header="t,x,y,psi"):
     (folder / "data").mkdir(exist_ok=True)
     (folder / "data" / "path.csv").write_text("\n".join([header, *rows]) + "\n")
     (folder / "mine.toml").write_text('[trajectory]\nkind = "csv"\nfile = "data/path.csv"\nrest = 0.2\n'
-                                      '[noise]\nwindows = [[0.3, 0.5]]\n')
+                                      '[disturbance.measurement]\nwindows = [[0.3, 0.5]]\n')
     return folder / "mine.toml"
 
 
@@ -187,7 +187,7 @@ def test_the_shipped_user_paths_load_and_their_noise_bursts_fall_inside_the_moti
         ref = scenario_reference(scenario)
         assert np.ptp(ref.y[:, 2]) >= 0.19
         start, stop = scenario.trajectory.marks[0][0], scenario.trajectory.marks[-1][0]
-        assert all(start < a < b < stop for a, b in scenario.noise.windows)
+        assert all(start < a < b < stop for a, b in scenario.disturbance.measurement.windows)
     demo = load_scenario("waypoints-demo").trajectory
     assert len(demo.changes) == len(demo.points) - 2
 
@@ -199,11 +199,11 @@ def test_the_reference_carries_the_changes_and_windows_of_every_traversal():
     period = once.t[-1] + 0.01
     (change,) = once.changes
     assert ref.changes == pytest.approx((change, period + once.t[-1] - change, 2 * period + change))
-    assert ref.noise_windows == scenario.noise.windows
+    assert ref.noise_windows == scenario.disturbance.measurement.windows
     for c in ref.changes:   # at each change the reference stands at the middle waypoint
         assert np.allclose(ref.y[int(round(c / 0.01))], WAYPOINTS["points"][1], atol=1e-9)
 
 
 def test_noise_free_scenarios_load_without_the_tuned_mpc_setting():
-    scenario = _scenario(WAYPOINTS, noise={"measurement_std": 0.0, "windows": []})
-    assert scenario.noise.measurement_std == 0.0 and scenario.controllers.mpc_tuned.nominal_error_std is None
+    scenario = _scenario(WAYPOINTS, disturbance={"measurement": {"std": 0.0, "windows": []}})
+    assert scenario.disturbance.measurement.std == 0.0 and scenario.controllers.mpc_tuned.nominal_error_std is None

@@ -22,7 +22,7 @@ WAYPOINTS = {"kind": "waypoints", "points": [[0.0, 0.0, 0.0], [0.03, 0.01, 0.1],
 
 
 def _scenario(**table):
-    return scenario_from_dict({"name": "mine", "trajectory": WAYPOINTS, "noise": {"windows": [[1.0, 1.5]]},
+    return scenario_from_dict({"name": "mine", "trajectory": WAYPOINTS, "disturbance": {"measurement": {"windows": [[1.0, 1.5]]}},
                                **table}, "mine.toml")
 
 
@@ -56,22 +56,23 @@ def test_gains_are_cached_under_the_path(tmp_path, monkeypatch):
 
 
 def test_noise_free_scenarios_need_nominal_error_std_only_for_the_tuned_mpc():
-    scenario = _scenario(noise={"measurement_std": 0.0, "windows": []})
+    scenario = _scenario(disturbance={"measurement": {"std": 0.0, "windows": []}})
     slide = MovingSlide(scenario.robot)
     assert build_controller("h2", scenario, slide).name == "h2"
     assert build_controller("mpc", scenario, slide).name == "mpc"
-    message = r"controllers.mpc_tuned.nominal_error_std: must be given \(> 0\) for mpc-tuned when noise.measurement_std is 0"
+    message = (r"controllers.mpc_tuned.nominal_error_std: must be given \(> 0\) for mpc-tuned when "
+               r"disturbance.measurement.std is 0")
     with pytest.raises(ValueError, match=message):
         build_controller("mpc-tuned", scenario, slide)
     with pytest.raises(ValueError, match=message):
         compare(scenario, 0, None, controllers=("h2", "mpc-tuned"))   # before any run
-    given = _scenario(noise={"measurement_std": 0.0, "windows": []},
+    given = _scenario(disturbance={"measurement": {"std": 0.0, "windows": []}},
                       controllers={"mpc-tuned": {"nominal_error_std": 1e-4}})
     assert build_controller("mpc-tuned", given, slide).name == "mpc-tuned"
 
 
 def test_a_noise_free_user_path_runs_and_the_metrics_see_its_waypoint():
-    scenario = _scenario(noise={"measurement_std": 0.0, "windows": []})
+    scenario = _scenario(disturbance={"measurement": {"std": 0.0, "windows": []}})
     outcome = run_one(scenario, "h2", 0, None)
     log = outcome.log
     assert log.status == "completed" and outcome.metrics.rms_position_error < 1e-3
@@ -80,3 +81,23 @@ def test_a_noise_free_user_path_runs_and_the_metrics_see_its_waypoint():
     mask = transition_mask(log)
     assert np.array_equal(mask, np.abs(log.t - change) <= TRANSITION_HALF_WIDTH_S - 1e-9)
     assert np.isfinite(outcome.metrics.transition_rms_position_error)
+
+
+def test_the_builders_read_the_per_channel_measurement_std_and_the_reference_lead():
+    """The tuned MPC's derived nominal std follows the measurement stream's per-channel stds
+    (the rule of measurement_noise_error_std on the averaged model); a static section's
+    reference_lead reaches its controller."""
+    from controllers import measurement_noise_error_std
+
+    stds = [5e-5, 5e-5, 1e-4, 2e-4, 2e-4, 4e-4]
+    scenario = _scenario(disturbance={"measurement": {"std": stds, "windows": [[1.0, 1.5]]}},
+                         controllers={"h2": {"reference_lead": 1}})
+    slide = MovingSlide(scenario.robot)
+    tuned = build_controller("mpc-tuned", scenario, slide)
+    A, _ = averaged_plant_matrices(scenario)
+    assert tuned.nominal_error_std == measurement_noise_error_std(tuple(stds), A)
+    assert tuned.nominal_error_std != measurement_noise_error_std(5e-5, A)
+    assert build_controller("h2", scenario, slide).horizon == 1       # acts on r_{k+1}
+    assert build_controller("hinf", scenario, slide).horizon == 0     # eq. 5's r_k
+    with pytest.raises(ValueError, match=r"reference_lead: must be 0 .* got 2"):
+        _scenario(controllers={"h2": {"reference_lead": 2}})
