@@ -103,7 +103,8 @@ def main(argv: list[str] | None = None) -> None:
         nominal = build_controller("mpc-tuned", scenario, MovingSlide(scenario.robot)).tuning.nominal_error_std
         entries = scenario.controllers
         scenario = dataclasses.replace(
-            scenario, noise=dataclasses.replace(scenario.noise, measurement_std=0.0),
+            scenario, disturbance=dataclasses.replace(scenario.disturbance, measurement=dataclasses.replace(
+                scenario.disturbance.measurement, std=0.0)),
             controllers=dataclasses.replace(entries, mpc_tuned=dataclasses.replace(entries.mpc_tuned,
                                                                                   nominal_error_std=nominal)))
     slide = MovingSlide(scenario.robot.parameters)     # the controllers' model

@@ -19,10 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from scenarios.output.recording import write_recording
-from scenarios.simulation.runlog import DISTURBANCE_LABELS, RunLog
+from scenarios.simulation.runlog import RunLog
 
 TS = 0.01
 NOISE_WINDOWS = ((2.2, 3.2), (4.2, 5.2), (6.2, 7.2))
+LABELS = {"measurement": ("x [m]", "y [m]", "psi [rad]", "vx [m/s]", "vy [m/s]", "vpsi [rad/s]"),
+          "wrench": ("Fx [N]", "Fy [N]", "Mz [N m]")}  # as the loop labels the streams
 MARKS = ((0.0, "line"), (2.0, "arc 1"), (4.5, "arc 2"), (7.0, "line"))
 
 
@@ -34,17 +36,17 @@ def synthetic_run(steps: int = 900, seed: int = 0, status: str = "completed") ->
     reference = np.column_stack([0.1 * np.sin(t), 0.05 * np.sin(2 * t), 0.01 * t])
     y = reference + 1e-4 * rng.standard_normal((steps, 3))
     noise_std = np.where(np.any([(t >= a) & (t < b) for a, b in NOISE_WINDOWS], axis=0), 5e-4, 5e-5)
+    measurement = noise_std[:, None] * rng.standard_normal((steps, 6))
     log = RunLog(
         scenario="synthetic", controller="mpc", seed=seed, Ts=TS, t=t, reference=reference, y=y,
         yd=rng.standard_normal((steps, 3)), measured=rng.standard_normal((steps, 6)),
-        u=(u := rng.standard_normal((steps, 4))), applied=u, noise_std=noise_std,
+        u=(u := rng.standard_normal((steps, 4))), applied=u,
         loop_violation=1e-9 * rng.random(steps),
         marks=MARKS, noise_windows=NOISE_WINDOWS, status=status, wall_s=1.0,
         extras={"q_y_x": 0.05 + 0.01 * rng.random(steps), "q_y_y": 0.05 + 0.01 * rng.random(steps),
                 "prediction_error_std": 1e-4 * rng.random(steps)},
-        disturbances={"measurement": noise_std[:, None] * rng.standard_normal((steps, 6)),
-                      "wrench": 0.1 * rng.standard_normal((steps, 3))},
-        disturbance_labels=DISTURBANCE_LABELS,
+        disturbances={"measurement": measurement, "wrench": 0.1 * rng.standard_normal((steps, 3))},
+        disturbance_labels=LABELS,
     )
     bases = np.array([[-0.3, -0.3], [0.3, -0.3], [0.3, 0.3], [-0.3, 0.3]])
     pins = y[:, None, :2] + 0.05 * bases[None] / 0.3

@@ -24,7 +24,7 @@ class BuildContext(Protocol):
     """What building a controller needs from the scenario it runs in."""
 
     Ts: float
-    measurement_std: float
+    measurement_std: float | tuple[float, ...]  # one std for every measured state, or one each
     torque_limit: float  # [N m] each drive's limit, known to every controller (inf: none)
 
     def linearise(self, model: str = "sdc") -> Linearise | AffineLinearise:
@@ -58,4 +58,4 @@ def tuned_mpc(name: str, settings: TunedMPCSettings, context: BuildContext) -> C
 def static(name: str, settings: StaticEntry, context: BuildContext) -> Controller:
     """The static gain of synthesis method ``name`` (eq. 5), clipped at the drives' limit."""
     gain = context.static_gain(name, settings)
-    return StaticFeedback(name, gain.Kx, gain.Kr, torque_limit=context.torque_limit)
+    return StaticFeedback(name, gain.Kx, gain.Kr, settings.reference_lead, torque_limit=context.torque_limit)

@@ -20,7 +20,7 @@ def _gain(field: str, value: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 
 
 class StaticFeedback:
-    """Fixed-gain law of eq. 5; uses only the current reference r_k.
+    """Fixed-gain law of eq. 5 on the reference r_{k+lead}.
 
     Parameters
     ----------
@@ -29,6 +29,9 @@ class StaticFeedback:
         State gain.
     Kr : array (4, 3)
         Reference gain, e.g. ``plant.tracking_gain(Kx)`` = -Kx E (ERRATA 6).
+    lead : int
+        0: eq. 5's r_k; 1: r_{k+1}, the one-step lead of the MPC without preview (which acts
+        on r_{k+1}).
     torque_limit : float
         [N m] each drive's torque is clipped to [-limit, limit] (inf: no clip).
 
@@ -47,10 +50,12 @@ class StaticFeedback:
     [-0.5, 0.1, 0.0, 0.0]
     """
 
-    horizon = 0
-
-    def __init__(self, name: str, Kx: np.ndarray, Kr: np.ndarray, torque_limit: float = math.inf) -> None:
+    def __init__(self, name: str, Kx: np.ndarray, Kr: np.ndarray, lead: int = 0,
+                 torque_limit: float = math.inf) -> None:
+        if lead not in (0, 1):
+            raise BadInput(f"StaticFeedback.lead = {lead!r}: must be 0 or 1")
         self.name = name
+        self.horizon = lead
         self.Kx = _gain("Kx", Kx, (NU, NX))
         self.Kr = _gain("Kr", Kr, (NU, NY))
         if not torque_limit > 0.0:
@@ -65,7 +70,7 @@ class StaticFeedback:
 
     def step(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
         x, r = check_step_inputs(x, r, self.horizon)
-        u = self.Kx @ x + self.Kr @ r[0]                         # eq. 5
+        u = self.Kx @ x + self.Kr @ r[self.horizon]                  # eq. 5 (with the lead)
         if self.torque_limit == math.inf:
             return u
         return np.clip(u, -self.torque_limit, self.torque_limit)

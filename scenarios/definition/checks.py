@@ -23,3 +23,4 @@ def check_windows(name: str, windows: Sequence[tuple[float, float]]) -> None:
                 f"{previous_end:g}; windows must be sorted and disjoint"
             )
         previous_end = end
+

@@ -1,4 +1,4 @@
-"""Scenario files (TOML): trajectory, noise, robot, plant, controller settings, timing, limits
+"""Scenario files (TOML): trajectory, disturbances, robot, plant, controller settings, timing, limits
 — validated on load, every error a one-line ``BadInput`` naming the field and the allowed range.
 
 ``[robot]`` is what the MuJoCo robot and every controller share (geometry, inertia, the drives'
@@ -16,7 +16,6 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass, field, make_dataclass
 from pathlib import Path
 
@@ -27,8 +26,10 @@ from moving_slide.checks import check_positive, whole_multiple
 from moving_slide.errors import BadInput
 from robot import PlantDifferences, SlideParameters
 from robot.mjcf import MJCF_INTEGRATORS as INTEGRATORS
-from scenarios.definition.disturbances import NoiseSettings
+from scenarios.definition.budget import check_run_budget, check_substeps
+from scenarios.definition.disturbances import STREAMS, Disturbances
 from scenarios.definition.effort import needed_torque
+from scenarios.definition.files import check_input_file, check_name, read_toml
 from scenarios.definition.tables import did_you_mean, from_table
 from scenarios.definition.trajectory import STrajectory, Trajectory, trajectory_from_table
 
@@ -58,6 +59,7 @@ class TimingSettings:
         if self.integrator not in INTEGRATORS:
             raise BadInput(f"integrator: must be one of {', '.join(sorted(INTEGRATORS))}, "
                              f"got {self.integrator!r}")
+        check_substeps(self.Ts, self.physics_step, self.Ts / self.physics_step)
         whole_multiple("Ts", self.Ts, "physics_step", self.physics_step)
 
     @property
@@ -132,7 +134,7 @@ class Scenario:
     baseline: str = ""  # a scenario this one claims to improve on (e.g. paper-best vs paper-identical)
     timing: TimingSettings = TimingSettings()
     trajectory: Trajectory = STrajectory()  # any kind of scenarios.definition.trajectory.KINDS
-    noise: NoiseSettings = NoiseSettings()
+    disturbance: Disturbances = Disturbances()
     robot: RobotSettings = RobotSettings()
     plant: PlantDifferences = PlantDifferences()
     controllers: ControllerSettings = ControllerSettings()
@@ -141,9 +143,7 @@ class Scenario:
     def __post_init__(self) -> None:
         # the controllers' settings sample at the scenario's period: a section's Ts is timing.Ts
         object.__setattr__(self, "controllers", _resolved_sections(self.controllers, self.timing.Ts, self.robot))
-        if not self.name or self.name.strip(".") == "" or any(c in self.name for c in "/\\\0"):
-            raise BadInput(f"name: must be a non-empty string without '/' or '\\' (it names the "
-                             f"recordings), got {self.name!r}")
+        check_name("name", self.name)
         if self.seed < 0:
             raise BadInput(f"seed: must be an integer >= 0, got {self.seed!r}")
         if self.repeat < 1:
@@ -160,10 +160,22 @@ class Scenario:
                           ("trajectory", "shorten trajectory.motion or rest, or raise timing.Ts"))
             raise BadInput(f"{what}: the run would be {steps:.3g} control steps ({self.duration:g} s "
                              f"at Ts = {self.timing.Ts:g} s), allowed <= {MAX_STEPS:.0e} ({hint})")
-        for i, (start, end) in enumerate(self.noise.windows):
-            if end > self.duration + 1e-12:
-                raise BadInput(f"noise.windows[{i}]: [{start:g}, {end:g}] ends after the run, "
-                                 f"allowed within [0, {self.duration:g}] s")
+        check_run_budget(steps, self.timing.substeps,
+                         max(self.controllers.mpc.horizon, self.controllers.mpc_tuned.horizon))
+        for name in STREAMS:
+            stream = getattr(self.disturbance, name)
+            span, what = ((self.trajectory.duration, "each traversal") if stream.every_traversal
+                          else (self.duration, "the run"))
+            for i, (start, end) in enumerate(stream.windows):
+                if end > span + 1e-12:
+                    raise BadInput(f"disturbance.{name}.windows[{i}]: [{start:g}, {end:g}] ends "
+                                   f"after {what}, allowed within [0, {span:g}] s")
+        position_rows = self.disturbance.b_xw[:3].any()
+        if self.disturbance.process.active and position_rows and self.timing.substeps % 2:
+            raise BadInput(f"timing.physics_step = {self.timing.physics_step!r}: the process "
+                           f"disturbance's position rows are realised as a wrench pulse pair over "
+                           f"the two halves of Ts, which needs an even number of physics steps per "
+                           f"Ts, got {self.timing.substeps}")
         try:
             self.trajectory.check_period(self.timing.Ts)
             self.trajectory.check_reach(self.robot.parameters)
@@ -245,9 +257,6 @@ def scenario_from_dict(table: dict, source: str, folder: Path = Path(".")) -> Sc
     """A Scenario from a parsed TOML document (``source`` names it in errors; files it names,
     such as a CSV trajectory, are relative to ``folder``)."""
     table = dict(table)
-    controllers = table.get("controllers")
-    if isinstance(controllers, dict):
-        table["controllers"] = {key.replace("-", "_"): value for key, value in controllers.items()}
     try:
         if isinstance(table.get("trajectory"), dict):
             table["trajectory"] = trajectory_from_table(table["trajectory"], "scenario.trajectory", folder)
@@ -264,11 +273,7 @@ def scenario_path(name_or_path: str) -> Path:
     """The file of a shipped scenario name, or the given path; ValueError if neither exists."""
     path = Path(name_or_path)
     if path.suffix == ".toml" or path.parent != Path("."):
-        if path.is_dir():
-            raise BadInput(f"scenario file {str(path)!r} is a folder, expected a .toml file")
-        if not path.is_file():
-            raise BadInput(f"scenario file {str(path)!r} does not exist")
-        return path
+        return check_input_file("scenario file", path)
     shipped = DATA / f"{name_or_path}.toml"
     if not shipped.is_file():
         names = shipped_scenarios()
@@ -281,13 +286,7 @@ def read_scenario_table(name_or_path: str) -> dict:
     """The parsed TOML document of a scenario (shipped name or path), ``name`` filled in from
     the file name when absent; not yet validated (``scenario_from_dict`` does that)."""
     path = scenario_path(name_or_path)
-    try:
-        table = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as error:
-        raise BadInput(f"{path}: TOML syntax error: {error}") from None
-    except UnicodeDecodeError as error:
-        raise BadInput(f"{path}: not a UTF-8 text file (byte {error.start}: "
-                         f"{error.object[error.start]:#04x})") from None
+    table = read_toml("scenario file", path)
     table.setdefault("name", path.stem)
     return table
 
@@ -318,9 +317,10 @@ def load_scenario(name_or_path: str) -> Scenario:
     >>> scenario = load_scenario("paper-identical")
     >>> scenario.timing.Ts, scenario.controllers.mpc.horizon, scenario.controllers.h2.Qy
     (0.01, 10, 0.05)
-    >>> pushed = dataclasses.replace(scenario, name="pushed",
-    ...                              noise=dataclasses.replace(scenario.noise, process_std=0.01))
-    >>> pushed.noise.process_std, pushed.noise.measurement_std
+    >>> disturbance = scenario.disturbance
+    >>> pushed = dataclasses.replace(scenario, name="pushed", disturbance=dataclasses.replace(
+    ...     disturbance, process=dataclasses.replace(disturbance.process, std=0.01)))
+    >>> pushed.disturbance.process.std, pushed.disturbance.measurement.std
     (0.01, 5e-05)
     """
     path = scenario_path(name_or_path)

@@ -10,9 +10,12 @@ The title states the settings the runs were made with (:func:`title_settings`).
 
 from __future__ import annotations
 
+import os
+import shutil
 from pathlib import Path
 
 from moving_slide.errors import BadInput
+from scenarios.definition.files import check_path_encodable, write_atomically
 from scenarios.definition.settings import Scenario
 from scenarios.output.run_settings import title_settings
 from scenarios.simulation.runlog import RunLog
@@ -33,6 +36,9 @@ def _pyplot():
     return plt
 
 
+FIGURE_BYTES = 4 * 2 ** 20  # a figure's largest file (svg of a long run), with margin
+
+
 def check_figure_path(path: Path) -> None:
     """BadInput before any work if the figure cannot be written."""
     _pyplot()
@@ -43,14 +49,31 @@ def check_figure_path(path: Path) -> None:
         raise BadInput(f"figure {str(path)!r}: {str(folder)!r} is a file, not a folder")
     if not folder.is_dir():
         raise BadInput(f"figure {str(path)!r}: folder {str(folder)!r} does not exist")
+    if path.is_dir():
+        raise BadInput(f"figure {str(path)!r}: is a folder, expected a file path")
+    check_path_encodable("figure", path)
+    probe = folder / f".moving-slide-write-test-{os.getpid()}"
+    try:
+        probe.touch()
+        probe.unlink()
+    except OSError as error:
+        raise BadInput(f"figure {str(path)!r}: folder {str(folder)!r} is not writable "
+                         f"({error.strerror})") from None
+    free = shutil.disk_usage(folder).free
+    if free < FIGURE_BYTES:
+        raise BadInput(f"figure {str(path)!r}: {free} bytes free in {str(folder)!r}, a figure "
+                         f"needs up to {FIGURE_BYTES}")
 
 
 def draw_comparison(path: Path, scenario: Scenario, logs: dict[str, RunLog], seed: int) -> None:
     """Write the figure of ``logs`` (one per controller, in order) to ``path``."""
     plt = _pyplot()
     fig = comparison_figure(scenario, logs, seed)
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    try:  # whole or nothing at ``path``; matplotlib is told the format the name asks for
+        write_atomically(path, lambda temporary: fig.savefig(temporary, dpi=80,
+                                                             format=path.suffix[1:].lower()))
+    finally:
+        plt.close(fig)
 
 
 def comparison_figure(scenario: Scenario, logs: dict[str, RunLog], seed: int):
@@ -86,3 +109,31 @@ def comparison_figure(scenario: Scenario, logs: dict[str, RunLog], seed: int):
     fig.suptitle(title_settings(scenario, tuple(names), seed), fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def draw_attenuation(path: Path, sweep) -> None:
+    """Power gain against the worst-case level a: each design's measured gain under its own
+    worst case (markers with 95 % CI) on its anisotropic-norm curve ||T||_a (line)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.5, 4.0))
+    colours = {"h2": "tab:blue", "hinf": "tab:red", "anisotropic": "tab:green"}
+    for name, curve in sweep.curves.items():
+        ax.plot(sweep.curve_levels, curve, color=colours.get(name), lw=1.2, label=f"||T_{name}||_a")
+        own = [(level, sweep.points[(level, name)].designs[name]) for level in sweep.levels]
+        levels = [level for level, _ in own]
+        gains = [r.power_gain for _, r in own]
+        errors = [[r.power_gain - r.power_gain_ci95[0] for _, r in own],
+                  [r.power_gain_ci95[1] - r.power_gain for _, r in own]]
+        ax.errorbar(levels, gains, yerr=errors, fmt="o", ms=4, color=colours.get(name), capsize=2,
+                    label=f"{name} under its worst case")
+    ax.set_xscale("symlog", linthresh=0.1)
+    ax.set_xlabel("mean anisotropy level a")
+    ax.set_ylabel("power gain RMS z / RMS w")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    try:
+        write_atomically(path, lambda temporary: fig.savefig(temporary, dpi=90,
+                                                             format=path.suffix[1:].lower()))
+    finally:
+        plt.close(fig)

@@ -6,34 +6,7 @@ Timelines: ``time`` (duration, seconds, ``log.t``) and ``step`` (sequence, k). E
 poses are logged in mm and mrad (velocities in mm/s, mrad/s): the units are in the panel
 names. Entity hierarchy (paths written without the leading ``/``):
 
-===================================  =====================================================
-``meta/run``                         static TextDocument: run, simulated robot, settings, final metrics
-``pose/reference/{x,y,psi}``         Scalars, reference pose r_k [mm, mm, mrad]
-``pose/actual/{x,y,psi}``            Scalars, true platform pose y_k [mm, mm, mrad]
-``pose/measured/{x,y,psi}``          Scalars, the pose the controller saw (with noise)
-``velocity/{actual,measured}/{x,y,psi}``  Scalars, platform velocity [mm/s, mrad/s]
-``error/{x,y,psi}``                  Scalars, tracking error y_k - r_k [mm, mm, mrad]
-``torque/{u1,u2,u3,u4}``             Scalars, drive torques [N m]
-``disturbance/<stream>/<channel>``   Scalars, each active disturbance stream on its own, in
-                                     its own units (m -> mm, rad -> mrad)
-``loop/violation``                   Scalars, loop-closure violation [m]
-``extras/<name>``                    Scalars, one entity per ``log.extras`` entry (e.g. ``q_y_x``)
-``robot/platform/{actual,reference}``  Points2D, platform centre / reference position per step
-``robot/platform/outline``           LineStrips2D, closed strip through the 4 pins per step
-``robot/chains``                     LineStrips2D, 4 strips [base, elbow, pin] per step
-``robot/error``                      Arrows2D, the error vector magnified ``magnification`` times
-``robot/reference_path``             static LineStrips2D of the reference path
-``robot/travelled_path``             static LineStrips2D of ``log.y[:, :2]`` (the whole run)
-``zoom/frame``                       Transform3D per step: the reference point to the view's
-                                     centre, metres to millimetres
-``zoom/frame/reference_path``        static LineStrips2D, the reference path
-``zoom/frame/travelled``             LineStrips2D per step, the segment y_{k-1} -> y_k (the
-                                     zoom view shows the last ``ZOOM_TRAIL_S`` up to the cursor)
-``zoom/centre``                      static Points2D, the current reference point
-``events/marks``                     TextLog at each segment mark
-``events/noise_windows``             TextLog at the start and the end of each noise window
-===================================  =====================================================
-
+===================================  ==============================================
 ``robot`` carries a static y-flip transform (the Rerun 2D view draws +y downwards); the
 logged coordinates themselves are the robot's. A zero-row RunLog (a run stopped before its
 first step) is recorded too: the file then holds only the static parts, the events and the
@@ -58,7 +31,7 @@ import shutil
 import uuid
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TypedDict
+from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 import pyarrow as pa
@@ -67,8 +40,11 @@ import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
 from moving_slide.errors import BadInput
-from scenarios.evaluation.metrics import RunMetrics
+from scenarios.definition.files import write_atomically
 from scenarios.simulation.runlog import RunLog
+
+if TYPE_CHECKING:  # annotations only: the recording reads the metrics, imports none of their code
+    from scenarios.evaluation.metrics import RunMetrics
 
 APPLICATION_ID = "moving-slide"
 TIME = "time"
@@ -107,6 +83,7 @@ ZOOM_FRAME = "zoom/frame"
 ZOOM_REFERENCE = "zoom/frame/reference_path"
 ZOOM_TRAVELLED = "zoom/frame/travelled"
 ZOOM_CENTRE = "zoom/centre"
+PROCESS_WRENCH = "process_wrench"  # the stream name of the pulse pair under disturbance/
 MARKS = "events/marks"
 NOISE_WINDOWS = "events/noise_windows"
 
@@ -151,19 +128,34 @@ class Channel(TypedDict):
     scale: float  # logged value = scale * RunLog value
 
 
+PULSE_LABELS = tuple(f"{c} {half} [{u}]" for half in ("1st half", "2nd half")
+                     for c, u in (("Fx", "N"), ("Fy", "N"), ("Mz", "N m")))
+
+
+def disturbance_streams(log: RunLog) -> dict[str, tuple[np.ndarray, tuple[str, ...]]]:
+    """Stream -> (values (N, channels), labels with units) of every recorded disturbance: the
+    active streams of ``log.disturbances`` and, with a process disturbance, the wrench pulse
+    pair realising B_xw w (``process_wrench``, six channels: two halves of Ts)."""
+    streams = {name: (np.asarray(values, dtype=np.float64), log.disturbance_labels.get(name, ()))
+               for name, values in log.disturbances.items()}
+    if "process" in log.disturbances and log.process_wrench is not None:
+        streams[PROCESS_WRENCH] = (np.asarray(log.process_wrench, dtype=np.float64).reshape(log.steps, 6),
+                                   PULSE_LABELS)
+    return streams
+
+
 def disturbance_channels(log: RunLog) -> list[Channel]:
     """Every channel of every disturbance stream, with its entity, unit and panel: one panel
     per stream and unit family (a stream mixing positions and velocities gets two)."""
     channels = []
-    for stream, values in log.disturbances.items():
-        labels = log.disturbance_labels.get(stream, ())
+    for stream, (values, labels) in disturbance_streams(log).items():
         for i in range(np.shape(values)[1]):
             match = _UNIT.match(labels[i]) if i < len(labels) else None
             name, unit = (match["channel"], match["unit"]) if match else (f"{i}", "")
             shown = _MILLI_UNITS.get(unit, unit)
             group = _UNIT_GROUP.get(shown, "")
             channels.append(Channel(
-                entity=f"{DISTURBANCE}/{stream}/{name}", label=f"{name} [{shown}]" if shown else name,
+                entity=f"{DISTURBANCE}/{stream}/{name.replace(' ', '_')}", label=f"{name} [{shown}]" if shown else name,
                 group=f"{stream} {group}".strip(), scale=MILLI if shown != unit else 1.0))
     return channels
 
@@ -229,8 +221,7 @@ def _scalar_columns(log: RunLog) -> dict[str, np.ndarray]:
             columns[extras_path(name)] = values
         else:
             columns |= {f"{extras_path(name)}/{i}": values[:, i] for i in range(values.shape[1])}
-    stacked = {stream: np.asarray(v, dtype=np.float64) for stream, v in log.disturbances.items()}
-    flat = [column for v in stacked.values() for column in v.T]
+    flat = [column for values, _ in disturbance_streams(log).values() for column in values.T]
     for channel, values in zip(disturbance_channels(log), flat, strict=True):
         columns[channel["entity"]] = channel["scale"] * values
     return columns
@@ -530,7 +521,7 @@ def write_recording(
     --------
     >>> import tempfile
     >>> from robot import MovingSlide
-    >>> from scenarios.definition.disturbances import NoiseSettings
+    >>> from scenarios.definition.disturbances import Disturbances, WhiteStream
     >>> from scenarios.definition.reference import scenario_reference
     >>> from scenarios.definition.settings import Scenario
     >>> from scenarios.definition.trajectory import STrajectory
@@ -539,7 +530,7 @@ def write_recording(
     >>> from scenarios.simulation.build import build_controller
     >>> from scenarios.simulation.loop import simulate
     >>> short = Scenario(name="short", trajectory=STrajectory(rest=0.1, motion=1.0, ramp=0.25),
-    ...                  noise=NoiseSettings(windows=((0.5, 0.7),)))
+    ...                  disturbance=Disturbances(measurement=WhiteStream(std=5e-5, windows=((0.5, 0.7),))))
     >>> slide, reference = MovingSlide(short.robot.parameters), scenario_reference(short)
     >>> log = simulate(short, build_controller("mpc", short, slide), 1, slide, reference)
     >>> path = write_recording(Path(tempfile.mkdtemp()) / "short.rrd", log, None, reference.path,
@@ -551,10 +542,15 @@ def write_recording(
     _check(log, link_points, reference_path)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.partial")
+    return write_atomically(path, lambda partial: _write_stream(partial, path, log, link_points,
+                                                               reference_path, settings, metrics))
+
+
+def _write_stream(partial: Path, path: Path, log: RunLog, link_points: np.ndarray | None,
+                  reference_path: np.ndarray | None, settings: Mapping[str, str] | None,
+                  metrics: RunMetrics | None) -> None:
     rec = rr.RecordingStream(application_id(log), recording_id=uuid.uuid4())
     rec.save(partial)
-    written = False
     magnified = magnification(log)
     columns = _scalar_columns(log) if log.steps else {}
     try:
@@ -582,17 +578,12 @@ def write_recording(
             "WARN", log.Ts,
         )
         rec.flush()
-        written = True
     except RuntimeError as error:  # Rerun's file writer failed: disk full or an I/O error
         free = shutil.disk_usage(path.parent).free
         raise OSError(f"cannot write the recording {path}: {error} ({free} bytes free in "
                       f"{path.parent})") from None
     finally:
         rec.disconnect()
-        if not written:
-            partial.unlink(missing_ok=True)
-    partial.replace(path)
-    return path
 
 
 def read_recording_summary(path: Path) -> RecordingSummary:

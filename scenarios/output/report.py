@@ -16,6 +16,7 @@ from scenarios.definition.settings import Scenario, scenario_from_dict
 from scenarios.definition.trajectory import CsvTrajectory, Trajectory
 from scenarios.evaluation.metrics import AXES, TRANSITION_HALF_WIDTH_S
 from scenarios.evaluation.outcome import RunOutcome
+from scenarios.output.strict_json import finite
 from scenarios.simulation.runlog import RunLog
 
 _PER_AXIS = {"x": "m", "y": "m", "psi": "rad"}
@@ -25,7 +26,14 @@ UNITS = {
     "rms_torque_rate": "N m/s", "burst_rms_torque_rate": "N m/s", "quiet_rms_torque_rate": "N m/s",
     "max_loop_violation": "m", "wall_s": "s", "steps": "1", "status.t": "s",
     "max_abs_torque": "N m", "saturated_fraction": "1", "saturation_bursts": "1",
-    "longest_saturation_s": "s",
+    "longest_saturation_s": "s", "max_position_error": "m",
+    "transients": {"excess": "m", "steady": "m", "kept": "1", "excluded": "1"},
+    "burst_oscillation": "N m", "quiet_oscillation": "N m",
+    "split": {"lag_rms_position": "m", "lag_rms_angle": "rad", "disturbance_rms_position": "m",
+              "disturbance_rms_angle": "rad", "disturbance_rms_torque": "N m",
+              "disturbance_rms_torque_rate": "N m/s", "burst_disturbance_rms_position": "m",
+              "attenuation_ratio": "units of z_d per unit of the stream ratio_stream",
+              "disturbance_rms": "the units of the stream ratio_stream"},
 }
 NULL_REASONS = {  # why a metric has no value (an RMS over no steps)
     "transition_rms_position_error": f"no step within {TRANSITION_HALF_WIDTH_S:g} s of a segment change",
@@ -33,6 +41,14 @@ NULL_REASONS = {  # why a metric has no value (an RMS over no steps)
     "quiet_rms_torque_rate": "no step outside the noise windows",
     **dict.fromkeys(("rms_error", "x", "y", "psi", "rms_position_error", "rms_torque",
                      "rms_torque_rate"), "the run has no steps"),
+    "burst_oscillation": "no step inside a noise window",
+    "quiet_oscillation": "no step outside the noise windows",
+    **dict.fromkeys(("excess", "steady"), "no segment change kept (none in the run, or each overlaps a burst)"),
+    **dict.fromkeys(("lag_rms_position", "lag_rms_angle", "disturbance_rms_position", "disturbance_rms_angle",
+                     "disturbance_rms_torque", "disturbance_rms_torque_rate", "burst_disturbance_rms_position",
+                     "attenuation_ratio", "disturbance_rms"),
+                    "no error split: no noise-free twin (--no-twin, no disturbance on, or the caller's "
+                    "own controller)"),
 }
 _DIVERGED = re.compile(r"^diverged at t = (?P<t>[-+0-9.eE]+) s: (?P<reason>.*)$", re.DOTALL)
 
@@ -95,6 +111,12 @@ def scenario_from_json(document: dict) -> Scenario:
     return scenario_from_dict(document, "resolved_scenario")
 
 
+def finite_or_none(value: object) -> object:
+    """The value with every nan / inf replaced by None (JSON has no nan), recursively (the
+    reasons aside: :func:`scenarios.output.strict_json.dumps` keeps them)."""
+    return finite(value)[0]
+
+
 def outcome_json(outcome: RunOutcome) -> dict:
     """One controller's entry of the JSON output."""
     m = outcome.metrics.as_dict()
@@ -116,9 +138,10 @@ def comparison_json(scenario: Scenario, seed: int, outcomes: dict[str, RunOutcom
             "claims": claims, "units": UNITS, "resolved_scenario": scenario_json(scenario)}
 
 
-HEADER = ("controller", "rms x", "rms y", "rms psi", "max |e_xy|", "at changes", "rms u",
-          "rms du/dt", "wall", "status")
-TABLE_UNITS = ("", "[mm]", "[mm]", "[mrad]", "[mm]", "[mm]", "[N m]", "[N m/s]", "[s]", "")
+HEADER = ("controller", "rms x", "rms y", "rms psi", "max |e_xy|", "transient", "lag xy",
+          "dist xy", "dist psi", "dist u", "z/w", "rms u", "rms du/dt", "wall", "status")
+TABLE_UNITS = ("", "[mm]", "[mm]", "[mrad]", "[mm]", "[mm]", "[mm]", "[mm]", "[mrad]", "[N m]", "",
+               "[N m]", "[N m/s]", "[s]", "")
 
 
 SATURATION_HEADER = ("max |u|", "saturated", "longest")
@@ -126,18 +149,22 @@ SATURATION_UNITS = ("[N m]", "[%]", "[s]")
 
 
 def _row(name: str, outcome: RunOutcome, saturating: bool) -> tuple[str, ...]:
-    m = outcome.metrics
-    max_xy = max(m.max_error["x"], m.max_error["y"])
+    m, s = outcome.metrics, outcome.metrics.split
     drives = (f"{m.max_abs_torque:.4f}", f"{m.saturated_fraction * 100:.1f}",
               f"{m.longest_saturation_s:.2f}") if saturating else ()
-    return (name, *(f"{m.rms_error[a] * 1e3:.4f}" for a in AXES), f"{max_xy * 1e3:.4f}",
-            f"{m.transition_rms_position_error * 1e3:.4f}", f"{m.rms_torque:.4f}",
-            f"{m.rms_torque_rate:.3f}", *drives, f"{m.wall_s:.2f}", m.status)
+    return (name, *(f"{m.rms_error[a] * 1e3:.4f}" for a in AXES), f"{m.max_position_error * 1e3:.4f}",
+            f"{m.transients.excess * 1e3:.4f}", f"{s.lag_rms_position * 1e3:.4f}",
+            f"{s.disturbance_rms_position * 1e3:.4f}", f"{s.disturbance_rms_angle * 1e3:.4f}",
+            f"{s.disturbance_rms_torque:.4f}", f"{s.attenuation_ratio:.4f}",
+            f"{m.rms_torque:.4f}", f"{m.rms_torque_rate:.3f}", *drives, f"{m.wall_s:.2f}", m.status)
 
 
 def table(outcomes: dict[str, RunOutcome]) -> str:
-    """One row per run; with a torque limit also the largest applied torque, the share of steps
-    saturated and the longest saturated stretch."""
+    """Columns: errors; 'transient' at segment changes minus the steady lag (metrics.Transients);
+    the split: 'lag xy' (noise-free twin), 'dist xy', 'dist psi', 'dist u' (run minus twin) and
+    'z/w' (attenuation ratio RMS z_d / RMS w), 'nan' where the twin is off; with a torque limit
+    also the largest applied torque, the share of steps saturated and the longest saturated
+    stretch."""
     saturating = any(o.log.robot.get("torque_limit") is not None for o in outcomes.values())
     extra = SATURATION_HEADER if saturating else ()
     header = (*HEADER[:-2], *extra, *HEADER[-2:])
@@ -152,5 +179,6 @@ def table(outcomes: dict[str, RunOutcome]) -> str:
 
 
 def claims_text(claims: list[dict]) -> str:
-    return "\n".join(f"[{'holds' if c['holds'] else 'FAILS'}] {c['claim']}\n        {c['evidence']}"
+    verdict = {True: "holds", False: "FAILS", None: "n/a  "}
+    return "\n".join(f"[{verdict[c['holds']]}] {c['claim']} ({c['id']})\n        {c['evidence']}"
                      for c in claims)

@@ -15,7 +15,10 @@ import dataclasses
 from controllers.mpc import MPCSettings
 from controllers.sections import StaticEntry
 from controllers.tuned_mpc import TunedMPCSettings
+from scenarios.definition.disturbances.streams import StreamSettings
 from scenarios.definition.settings import Scenario
+
+_SHARED = {f.name for f in dataclasses.fields(StreamSettings)}
 
 
 def _weight(value: object) -> str:
@@ -55,11 +58,24 @@ def robot_differences(scenario: Scenario) -> str:
     return f"{shared}; simulated robot only: {plant}"
 
 
+def _stream(name: str, stream: StreamSettings) -> str:
+    """One stream: its kind, std, the fields of its kind (mean anisotropy, design, ...) and
+    its amplified windows."""
+    own = [f"{f.name} {getattr(stream, f.name)!r}" for f in dataclasses.fields(stream)
+           if f.name not in _SHARED]
+    std = f"{stream.std:g}" if isinstance(stream.std, (int, float)) else str(list(stream.std))
+    text = f"{name} {stream.kind} std {std}" + "".join(f", {item}" for item in own)
+    if stream.windows and stream.amplification != 1.0:
+        windows = ", ".join(f"{a:g}-{b:g}" for a, b in stream.windows)
+        text += (f", x{stream.amplification:g} in {windows} s"
+                 + (" of every traversal" if stream.every_traversal else ""))
+    return text
+
+
 def noise_settings(scenario: Scenario) -> str:
-    noise = scenario.noise
-    windows = ", ".join(f"{a:g}-{b:g}" for a, b in noise.windows) or "none"
-    return (f"measurement std {noise.measurement_std:g}, wrench std {noise.process_std:g}, "
-            f"x{noise.amplification:g} in {windows} s")
+    """The active disturbance streams of ``[disturbance]`` (or 'none')."""
+    disturbance = scenario.disturbance
+    return "; ".join(_stream(name, getattr(disturbance, name)) for name in disturbance.active()) or "none"
 
 
 def run_settings(scenario: Scenario, controller: str, seed: int, *, registered: bool = True) -> dict[str, str]:
@@ -75,7 +91,7 @@ def run_settings(scenario: Scenario, controller: str, seed: int, *, registered: 
         "seed": str(seed),
         label: entry,
         "timing": f"Ts {timing.Ts:g} s, physics step {timing.physics_step:g} s, {timing.integrator}",
-        "noise": noise_settings(scenario),
+        "disturbance": noise_settings(scenario),
         "robot": robot_differences(scenario),
         "repeat": str(scenario.repeat),
     }

@@ -8,6 +8,7 @@ The recording is written whatever happened: a diverged or interrupted run leaves
 
 from __future__ import annotations
 
+import shutil
 import signal
 import threading
 from collections.abc import Callable, Iterator
@@ -20,23 +21,30 @@ import numpy as np
 from controllers.base import Controller
 from moving_slide.errors import BadInput, StateError
 from robot import MovingSlide
+from scenarios.definition.files import NAME_MAX, check_path_encodable
 from scenarios.definition.reference import scenario_reference
 from scenarios.definition.settings import CONTROLLERS, Scenario
 from scenarios.evaluation.metrics import RunMetrics, run_metrics
 from scenarios.evaluation.outcome import RunOutcome
+from scenarios.evaluation.split import NO_SPLIT, error_split
 from scenarios.output.run_settings import run_settings
 from scenarios.simulation.build import build_controller, check_buildable
 from scenarios.simulation.loop import simulate
 from scenarios.simulation.runlog import RunLog
+from scenarios.simulation.twin import noise_free_twin
 
-if TYPE_CHECKING:  # annotations only: synthesis.statefbk imports cvxpy
-    from synthesis.statefbk import SynthesisResult
+if TYPE_CHECKING:  # annotations only
+    from synthesis.result import SynthesisResult
 
 
 def check_output_path(path: Path | None) -> None:
     """BadInput before any work if a recording could not be written at ``path``."""
     if path is None:
         return
+    check_path_encodable("recording", path)
+    if len(path.name.encode("utf-8")) + len("..12345678.partial") > NAME_MAX:
+        raise BadInput(f"recording {str(path)!r}: file name of {len(path.name.encode())} bytes, "
+                         f"allowed <= {NAME_MAX - len('..12345678.partial')}")
     folder = path.parent if str(path.parent) else Path(".")
     if folder.exists() and not folder.is_dir():
         raise BadInput(f"recording {str(path)!r}: {str(folder)!r} is a file, not a folder")
@@ -68,48 +76,55 @@ def _link_points(slide: MovingSlide, y: np.ndarray) -> np.ndarray | None:
         return None
 
 
-class InterruptedAfterRun(KeyboardInterrupt):
-    """Ctrl-C while a run that had not been interrupted was being recorded: the recording
-    was finished first; ``outcome`` is the run's."""
+DEFERRED_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
-    def __init__(self, outcome: RunOutcome) -> None:
+
+class InterruptedAfterRun(KeyboardInterrupt):
+    """A stop signal (Ctrl-C, SIGTERM, SIGHUP) while a run that had not been interrupted was
+    being recorded: the recording was finished first; ``outcome`` is the run's, ``signal``
+    the signal's number."""
+
+    def __init__(self, outcome: RunOutcome, number: int = signal.SIGINT) -> None:
         super().__init__()
         self.outcome = outcome
+        self.signal = number
 
 
 @contextmanager
-def _sigint_deferred() -> Iterator[list[int]]:
-    """Hold Ctrl-C back while the block runs (so a recording is never left half-written);
-    yields the list of signals that arrived meanwhile. No-op off the main thread, where
-    Python delivers no signals anyway."""
+def _signals_deferred() -> Iterator[list[int]]:
+    """Hold the stop signals back while the block runs (so a recording is never left
+    half-written); yields the list of signals that arrived meanwhile. No-op off the main
+    thread, where Python delivers no signals anyway."""
     pending: list[int] = []
     if threading.current_thread() is not threading.main_thread():
         yield pending
         return
-    previous = signal.signal(signal.SIGINT, lambda number, frame: pending.append(number))
+    previous = {number: signal.signal(number, lambda n, frame: pending.append(n))
+                for number in DEFERRED_SIGNALS}
     try:
         yield pending
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for number, handler in previous.items():
+            signal.signal(number, handler)
 
 
 def run_one(scenario: Scenario, controller: str | Controller, seed: int,
             out: Path | None = None, *, gains: SynthesisResult | None = None,
-            record_if: Callable[[RunLog], bool] | None = None,
+            record_if: Callable[[RunLog], bool] | None = None, twin: bool = True,
             progress: Callable[[int, int], None] | None = None) -> RunOutcome:
     """Simulate one controller on a scenario against MuJoCo, measure the run, record it.
 
     Parameters
     ----------
     scenario : Scenario
-        What to run: trajectory, noise, timing, robot, limits and the controllers' settings.
+        What to run: trajectory, disturbances, timing, robot, limits and the controllers' settings.
     controller : str or Controller
         A registered name (``controllers.registry.CONTROLLERS``), built with the scenario's
         settings for it, or an object of your own that follows the
         ``controllers.base.Controller`` protocol (``name``, ``horizon``, ``reset()``,
         ``step(x, r)``, ``diagnostics()``).
     seed : int
-        Seed of the noise: the same seed draws the same noise whatever the controller.
+        Seed of the disturbances: the same seed draws the same samples whatever the controller.
     out : Path, optional
         The ``.rrd`` recording to write (its folder is created); ``None``: no recording,
         and Rerun is not imported.
@@ -117,6 +132,10 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
         A static controller's design, when the caller has it (campaigns).
     record_if : callable, optional
         Record only runs whose log passes it (a campaign's ``--record failed``).
+    twin : bool
+        With a registered controller and some disturbance on, the metrics carry the error
+        split against the noise-free twin (``metrics.split``; cached per scenario and
+        controller, :mod:`scenarios.simulation.twin`); False: no split (faster).
     progress : callable, optional
         ``progress(k, steps)`` as the run goes (see ``simulate``); a terminal's progress line.
 
@@ -136,11 +155,11 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
 
     Examples
     --------
-    >>> from scenarios.definition.disturbances import NoiseSettings
+    >>> from scenarios.definition.disturbances import Disturbances, WhiteStream
     >>> from scenarios.definition.settings import Scenario
     >>> from scenarios.definition.trajectory import STrajectory
     >>> short = Scenario(name="short", trajectory=STrajectory(rest=0.1, motion=1.0, ramp=0.25),
-    ...                  noise=NoiseSettings(windows=((0.5, 0.7),)))
+    ...                  disturbance=Disturbances(measurement=WhiteStream(std=5e-5, windows=((0.5, 0.7),))))
     >>> outcome = run_one(short, "mpc", seed=1)
     >>> outcome.log.status, outcome.log.steps
     ('completed', 121)
@@ -163,10 +182,15 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
     law = (build_controller(controller, scenario, slide, gains) if isinstance(controller, str)
            else controller)
     log = simulate(scenario, law, seed, slide, reference, progress)
-    metrics = run_metrics(log)
+    split = NO_SPLIT
+    if (twin and isinstance(controller, str) and scenario.disturbance.active()
+            and log.status != "interrupted"):
+        entry = scenario.controllers.entry(controller)
+        split = error_split(log, noise_free_twin(scenario, controller, gains, seed), entry.Qy, entry.Qu)
+    metrics = run_metrics(log, split)   # before the recording: its run panel shows them
     recording, pending = None, []
     if out is not None and (record_if is None or record_if(log)):
-        with _sigint_deferred() as pending:
+        with _signals_deferred() as pending:
             write_recording(out, log, _link_points(slide, log.y), reference.path,
                             settings=run_settings(scenario, law.name, seed,
                                                   registered=isinstance(controller, str)),
@@ -174,25 +198,51 @@ def run_one(scenario: Scenario, controller: str | Controller, seed: int,
         recording = str(out)
     outcome = RunOutcome(controller=law.name, metrics=metrics, recording=recording, log=log)
     if pending and log.status != "interrupted":
-        raise InterruptedAfterRun(outcome)
+        raise InterruptedAfterRun(outcome, pending[0])
     return outcome
 
 
-def recording_path(folder: Path | None, scenario: Scenario, controller: str, seed: int) -> Path | None:
-    return None if folder is None else folder / f"{scenario.name}-{controller}-seed{seed}.rrd"
+def recording_path(folder: Path | None, scenario: Scenario, controller: str, seed: int,
+                   tag: str = "") -> Path | None:
+    """``FOLDER/NAME[-TAG]-CONTROLLER-seedN.rrd`` (``tag``: 'baseline' for a baseline run whose
+    name is the scenario's own, so the two never overwrite each other)."""
+    if folder is None:
+        return None
+    return folder / f"{scenario.name}{'-' + tag if tag else ''}-{controller}-seed{seed}.rrd"
+
+
+RECORDING_BYTES_PER_STEP = 2500  # measured ~2 KB a step (scenarios.definition.settings.MAX_STEPS)
+
+
+def check_recordings(paths: list[Path], steps: int) -> None:
+    """ValueError before any work unless every recording of an invocation can be written:
+    unique names, no folder in the way, a writable folder, and room on the disk for all."""
+    seen: set[Path] = set()
+    for path in paths:
+        if path in seen:
+            raise BadInput(f"recording {str(path)!r}: two runs of this command would write the "
+                             f"same recording")
+        seen.add(path)
+        check_output_path(path)
+    for folder in {path.parent for path in paths}:
+        need = steps * RECORDING_BYTES_PER_STEP * sum(p.parent == folder for p in paths)
+        free = shutil.disk_usage(folder if str(folder) else ".").free
+        if free < need:
+            raise BadInput(f"folder {str(folder)!r}: {free} bytes free, the recordings need about "
+                             f"{need} ({RECORDING_BYTES_PER_STEP} bytes a step)")
 
 
 def compare(scenario: Scenario, seed: int, folder: Path | None = None,
-            controllers: tuple[str, ...] = CONTROLLERS, progress=None,
-            steps=None) -> dict[str, RunOutcome]:
-    """Several controllers on the same scenario and seed (hence the same noise), one after
-    another, each as :func:`run_one`.
+            controllers: tuple[str, ...] = CONTROLLERS, progress=None, tag: str = "",
+            twin: bool = True, steps=None) -> dict[str, RunOutcome]:
+    """Several controllers on the same scenario and seed (hence the same disturbances), one
+    after another, each as :func:`run_one` (``twin``: the error split, as there).
 
     Parameters
     ----------
     scenario : Scenario
     seed : int
-        Seed of the noise, the same for every controller.
+        Seed of the disturbances, the same for every controller.
     folder : Path, optional
         Where to write one ``SCENARIO-CONTROLLER-seedN.rrd`` per run; ``None``: no recordings.
     controllers : tuple of str
@@ -212,11 +262,11 @@ def compare(scenario: Scenario, seed: int, folder: Path | None = None,
 
     Examples
     --------
-    >>> from scenarios.definition.disturbances import NoiseSettings
+    >>> from scenarios.definition.disturbances import Disturbances, WhiteStream
     >>> from scenarios.definition.settings import Scenario
     >>> from scenarios.definition.trajectory import STrajectory
     >>> short = Scenario(name="short", trajectory=STrajectory(rest=0.1, motion=1.0, ramp=0.25),
-    ...                  noise=NoiseSettings(windows=((0.5, 0.7),)))
+    ...                  disturbance=Disturbances(measurement=WhiteStream(std=5e-5, windows=((0.5, 0.7),))))
     >>> outcomes = compare(short, seed=1, controllers=("mpc", "h2"))
     >>> {name: o.log.status for name, o in outcomes.items()}
     {'mpc': 'completed', 'h2': 'completed'}
@@ -229,8 +279,8 @@ def compare(scenario: Scenario, seed: int, folder: Path | None = None,
     outcomes: dict[str, RunOutcome] = {}
     for name in controllers:
         try:
-            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed),
-                              progress=None if steps is None else steps(name))
+            outcome = run_one(scenario, name, seed, recording_path(folder, scenario, name, seed, tag),
+                              twin=twin, progress=None if steps is None else steps(name))
         except InterruptedAfterRun as stop:
             if progress is not None:
                 progress(name, stop.outcome)

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 from controllers import Controller
 from controllers.registry import CONTROLLERS
 from controllers.sections import StaticEntry
+from controllers.tuned_mpc import measurement_noise_error_std
 from moving_slide.errors import BadInput
 from robot import MovingSlide
 from scenarios.definition.settings import Scenario
@@ -33,21 +34,31 @@ def check_buildable(name: str, scenario: Scenario) -> str:
     tuned MPC's nominal prediction-error std comes from the measurement noise unless given."""
     check_controller_name(name)
     if (name == "mpc-tuned" and scenario.controllers.mpc_tuned.nominal_error_std is None
-            and scenario.noise.measurement_std == 0.0):
+            and not scenario.disturbance.measurement.active):
         raise BadInput("controllers.mpc_tuned.nominal_error_std: must be given (> 0) for mpc-tuned "
-                       "when noise.measurement_std is 0 (nothing to derive it from)")
+                       "when disturbance.measurement.std is 0 (nothing to derive it from)")
     return name
+
+
+def nominal_error_std(scenario: Scenario) -> float:
+    """The tuned MPC's nominal prediction-error std as its builder derives it when
+    ``nominal_error_std`` is None: from the measurement noise through the averaged model
+    (ERRATA 11; one std for every state or one per state)."""
+    A, _ = averaged_plant_matrices(scenario)
+    return measurement_noise_error_std(scenario.disturbance.measurement.std, A)
 
 
 class ScenarioContext:
     """What a controller's builder needs (``controllers.builders.BuildContext``), from a
-    scenario and its robot model; ``gains``: a static design the caller already has."""
+    scenario and its robot model; ``gains``: a static design the caller already has.
+    ``measurement_std`` is the measurement stream's nominal std: one number, or one per
+    measured state."""
 
     def __init__(self, scenario: Scenario, slide: MovingSlide,
                  gains: SynthesisResult | None = None) -> None:
         self.scenario, self.slide, self.gains = scenario, slide, gains
         self.Ts = scenario.timing.Ts
-        self.measurement_std = scenario.noise.measurement_std
+        self.measurement_std = scenario.disturbance.measurement.std
         self.torque_limit = scenario.robot.torque_limit
 
     def linearise(self, model: str = "sdc"):

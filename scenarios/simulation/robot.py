@@ -18,8 +18,10 @@ from robot.sensing import DelayLine, Sensing
 from scenarios.definition.settings import Scenario
 
 PLANT_STREAM = 1
-"""Spawn key of the randomise stream: ``SeedSequence(seed, spawn_key=(1,))``, independent of the
-noise's ``SeedSequence(seed)``, so randomising the robot leaves a seed's noise unchanged."""
+"""Spawn key of the randomise stream: ``SeedSequence(seed, spawn_key=(1,))``, the child 1 of
+``SeedSequence(seed).spawn``, which the disturbance streams leave out
+(:data:`scenarios.definition.disturbances.plan.SPAWN_KEYS`), so randomising the robot leaves a
+seed's disturbances unchanged."""
 
 
 def drawn_differences(scenario: Scenario, seed: int) -> PlantDifferences:
@@ -40,9 +42,12 @@ def simulated_mjcf(scenario: Scenario, seed: int) -> str:
                                                 scenario.robot.torque_limit)
 
 
-def build_plant(scenario: Scenario, slide: MovingSlide) -> MujocoPlant:
-    """The MuJoCo plant of ``slide`` with the scenario's timing and drive limits."""
-    return MujocoPlant(slide, control_period=scenario.timing.Ts, timestep=scenario.timing.physics_step,
+def build_plant(scenario: Scenario, slide: MovingSlide, halves: bool = False) -> MujocoPlant:
+    """The MuJoCo plant of ``slide`` with the scenario's timing and drive limits; with ``halves``
+    it steps half a control period at a time (the process disturbance's wrench pulse pair; the
+    torque-rate limit then bounds each half-period's change)."""
+    Ts = scenario.timing.Ts / 2 if halves else scenario.timing.Ts
+    return MujocoPlant(slide, control_period=Ts, timestep=scenario.timing.physics_step,
                        integrator=scenario.timing.integrator, torque_limit=scenario.robot.torque_limit,
                        torque_rate_limit=scenario.robot.torque_rate_limit)
 

@@ -12,11 +12,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-DISTURBANCE_LABELS = {  # each stream's channels with their units, as the recording shows them
-    "measurement": ("x [m]", "y [m]", "psi [rad]", "vx [m/s]", "vy [m/s]", "vpsi [rad/s]"),
-    "wrench": ("Fx [N]", "Fy [N]", "Mz [N m]"),  # the platform wrench (noise.process_std)
-}
-
 
 @dataclass
 class RunLog:
@@ -31,12 +26,12 @@ class RunLog:
     measured: np.ndarray          # (N, 6) state the controller saw (sensed state + measurement noise)
     u: np.ndarray                 # (N, 4) drive torques commanded for [t_k, t_k + Ts) [N m]
     applied: np.ndarray           # (N, 4) torques the drives applied (after their limits) [N m]; nan: not stepped
-    noise_std: np.ndarray         # (N,) standard deviation of the noise active at step k
     loop_violation: np.ndarray    # (N,) loop-closure violation after the step [m]
     disturbances: dict[str, np.ndarray] = field(default_factory=dict)  # active stream -> (N, channels), own units
     disturbance_labels: dict[str, tuple[str, ...]] = field(default_factory=dict)  # "x [m]" per channel
+    process_wrench: np.ndarray | None = None  # (N, 2, 3) wrench pulse pair realising B_xw w_k [N, N m]
     marks: tuple[tuple[float, str], ...] = ()          # segment starts and the stop (time, label)
-    noise_windows: tuple[tuple[float, float], ...] = ()  # (start, end) of amplified noise [s]
+    noise_windows: tuple[tuple[float, float], ...] = ()  # (start, end) of amplified disturbance [s]
     status: str = "completed"     # "completed", "diverged: <why>" or "interrupted"
     wall_s: float = 0.0           # wall time of the stepping loop
     extras: dict[str, np.ndarray] = field(default_factory=dict)  # controller-specific series, e.g. tuned q_y

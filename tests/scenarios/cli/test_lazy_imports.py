@@ -23,7 +23,7 @@ seed = 1
 rest = 0.1
 motion = 1.0
 ramp = 0.25
-[noise]
+[disturbance.measurement]
 windows = [[0.5, 0.7]]
 """
 

@@ -30,7 +30,8 @@ integrator = "implicitfast"
 motion = 2.0
 ramp = 0.5
 rest = 0.2
-[noise]
+[disturbance.measurement]
+std = 5e-5
 windows = {windows}
 [controllers.h2]
 Qy = 0.07
@@ -118,11 +119,10 @@ def test_status_codes_of_interrupted_and_completed_logs():
     five = np.zeros((5, 3))
     log = RunLog(scenario="s", controller="h2", seed=0, Ts=0.01, t=np.arange(5) * 0.01, reference=five, y=five,
                  yd=five, measured=np.zeros((5, 6)), u=np.zeros((5, 4)), applied=np.zeros((5, 4)),
-                 noise_std=np.zeros(5), loop_violation=np.zeros(5), status="interrupted")
+                 loop_violation=np.zeros(5), status="interrupted")
     assert run_status(log) == {"code": "interrupted", "t": pytest.approx(0.05), "reason": "interrupted by the user (Ctrl-C)"}
     done = dataclasses.replace(log, status="completed", t=np.zeros(0), reference=empty, y=empty, yd=empty,
                                measured=np.zeros((0, 6)), u=np.zeros((0, 4)), applied=np.zeros((0, 4)),
-                               noise_std=np.zeros(0),
                                loop_violation=np.zeros(0))
     assert run_status(done) == {"code": "completed", "t": 0.0, "reason": None}
 

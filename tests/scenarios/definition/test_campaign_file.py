@@ -24,19 +24,19 @@ def make(**document):
 def test_grid_is_the_cartesian_product_and_zip_varies_together() -> None:
     c = make(controllers=["h2", "hinf"], seeds={"from": 3, "count": 2},
              grid={"controllers.h2.Qy": [0.05, 0.1], "controllers.anisotropic.a": [0.1, 1.0, 4.0]},
-             zip={"noise.measurement_std": [1e-5, 2e-5], "noise.amplification": [2.0, 5.0]})
+             zip={"disturbance.measurement.std": [1e-5, 2e-5], "disturbance.measurement.amplification": [2.0, 5.0]})
     assert len(c.cells) == 2 * 3 * 2 and c.runs == 12 * 2 * 2
     assert c.seeds == (3, 4) and c.controllers == ("h2", "hinf")
-    assert c.axes == ("controllers.h2.Qy", "controllers.anisotropic.a", "noise.measurement_std",
-                      "noise.amplification")
+    assert c.axes == ("controllers.h2.Qy", "controllers.anisotropic.a", "disturbance.measurement.std",
+                      "disturbance.measurement.amplification")
     for cell in c.cells:
         values = dict(cell.values)
         s = cell.scenario
         assert s.controllers.h2.Qy == values["controllers.h2.Qy"]
         assert s.controllers.anisotropic.a == values["controllers.anisotropic.a"]
-        assert s.noise.measurement_std == values["noise.measurement_std"]
+        assert s.disturbance.measurement.std == values["disturbance.measurement.std"]
         # zipped: varied together, never crossed
-        assert (values["noise.measurement_std"], values["noise.amplification"]) in {(1e-5, 2.0), (2e-5, 5.0)}
+        assert (values["disturbance.measurement.std"], values["disturbance.measurement.amplification"]) in {(1e-5, 2.0), (2e-5, 5.0)}
 
 
 def test_hyphenated_controller_keys_and_defaults() -> None:
@@ -62,15 +62,15 @@ def test_digest_depends_on_settings_not_on_names() -> None:
 @pytest.mark.parametrize("document, message", [
     ({"grid": {"plant.nothing": [1.0]}}, "'plant.nothing' is not a scenario field: plant has no 'nothing'"),
     ({"grid": {"robots.mass": [1.0]}}, "'robots.mass' is not a scenario field: the scenario has no 'robots'"),
-    ({"grid": {"noise.measurment_std": [1.0]}}, "did you mean 'measurement_std'"),
-    ({"grid": {"noise": [1.0]}}, "'noise' is a table; name one of its fields"),
-    ({"grid": {"noise.measurement_std.x": [1.0]}}, "noise.measurement_std is a value, not a table"),
-    ({"grid": {"noise.measurement_std": 1.0}}, "expected a list of values, got 1.0"),
-    ({"grid": {"noise.measurement_std": []}}, "the list is empty"),
-    ({"grid": {"noise.measurement_std": ["loud"]}}, 'grid."noise.measurement_std"[0]: expected a number'),
-    ({"grid": {"noise.measurement_std": [-1.0]}}, "measurement_std"),
+    ({"grid": {"disturbance.measurement.sdt": [1.0]}}, "did you mean 'std'"),
+    ({"grid": {"disturbance": [1.0]}}, "'disturbance' is a table; name one of its fields"),
+    ({"grid": {"disturbance.measurement.std.x": [1.0]}}, "disturbance.measurement.std is a value, not a table"),
+    ({"grid": {"disturbance.measurement.std": 1.0}}, "expected a list of values, got 1.0"),
+    ({"grid": {"disturbance.measurement.std": []}}, "the list is empty"),
+    ({"grid": {"disturbance.measurement.std": ["loud"]}}, 'grid."disturbance.measurement.std"[0]: expected'),
+    ({"grid": {"disturbance.measurement.std": [-1.0]}}, "std: must be a finite number >= 0"),
     ({"grid": {"seed": [1]}, "zip": {"seed": [2]}}, "also in [grid]"),
-    ({"zip": {"noise.measurement_std": [1e-5, 2e-5], "noise.amplification": [2.0]}},
+    ({"zip": {"disturbance.measurement.std": [1e-5, 2e-5], "disturbance.measurement.amplification": [2.0]}},
      "every list must have the same length"),
     ({"grid": {"scenario": ["x"]}}, "top-level 'scenario = [...]'"),
     ({"controllers": ["hinv"]}, "controllers[0]: 'hinv' is unknown (did you mean 'hinf'?)"),
@@ -93,16 +93,16 @@ def test_bad_input_is_one_line_naming_the_key(document: dict, message: str) -> N
 
 def test_too_many_runs_is_refused_with_the_count_before_building_scenarios() -> None:
     with pytest.raises(ValueError, match=r"has 1,500,000 runs .* allowed <= 1,000,000"):
-        make(controllers=["h2"], seeds={"from": 0, "count": 1500}, grid={"noise.amplification":
+        make(controllers=["h2"], seeds={"from": 0, "count": 1500}, grid={"disturbance.measurement.amplification":
                                                                          [float(i) for i in range(1, 1001)]})
     assert MAX_RUNS == 1_000_000
 
 
 def test_scenario_paths_are_relative_to_the_campaign_file(tmp_path: Path) -> None:
-    (tmp_path / "mine.toml").write_text('name = "mine"\n[noise]\nmeasurement_std = 1e-5\n')
+    (tmp_path / "mine.toml").write_text('name = "mine"\n[disturbance.measurement]\nstd = 1e-5\n')
     (tmp_path / "c.toml").write_text('scenario = "mine.toml"\ncontrollers = ["h2"]\n')
     c = load_campaign(str(tmp_path / "c.toml"))
-    assert c.cells[0].scenario.noise.measurement_std == 1e-5
+    assert c.cells[0].scenario.disturbance.measurement.std == 1e-5
     with pytest.raises(ValueError, match="does not exist"):
         load_campaign(str(tmp_path / "missing.toml"))
     with pytest.raises(ValueError, match="unknown campaign 'paper-claim' \\(did you mean 'paper-claims'"):
