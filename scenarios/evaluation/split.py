@@ -61,7 +61,13 @@ NO_SPLIT = ErrorSplit(NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, "", NAN)
 
 
 def error_split(log: RunLog, twin: Twin, Qy: object, Qu: object) -> ErrorSplit:
-    """The split of ``log`` against its ``twin`` with the controller's weights (Qy, Qu)."""
+    """The split of ``log`` against its ``twin`` with the controller's weights (Qy, Qu); a
+    diverged run's huge last torques give honestly inf squares, without a RuntimeWarning."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _error_split(log, twin, Qy, Qu)
+
+
+def _error_split(log: RunLog, twin: Twin, Qy: object, Qu: object) -> ErrorSplit:
     n = min(log.steps, twin.y.shape[0])
     if n == 0:
         return NO_SPLIT

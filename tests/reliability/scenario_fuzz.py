@@ -31,7 +31,8 @@ from scenarios.definition.trajectory import KINDS
 ALLOWED_EXITS = frozenset({0, 2, 3, 4})
 HANG_S = 60
 # a short run unless the example overrides it: 2.9 s of S, no noise windows
-SHORT = {"trajectory": {"motion": 2.0, "ramp": 0.5, "rest": 0.2}, "noise": {"windows": []}}
+SHORT = {"trajectory": {"motion": 2.0, "ramp": 0.5, "rest": 0.2},
+         "disturbance": {"measurement": {"windows": []}}}
 SIMULATED_S = 4.0  # examples that validate and run no longer than this are simulated
 
 

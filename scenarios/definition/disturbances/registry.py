@@ -20,7 +20,7 @@ KINDS: dict[str, type[StreamSettings]] = {
 def stream_class(table: object, where: str) -> type[StreamSettings]:
     """The settings class of a stream's TOML table, chosen by its ``kind`` (default white)."""
     kind = table.get("kind", "white") if isinstance(table, dict) else "white"
-    if kind not in KINDS:
+    if not isinstance(kind, str) or kind not in KINDS:  # (a list is no kind, and unhashable)
         raise BadInput(f"{where}.kind: unknown kind {kind!r}{did_you_mean(str(kind), KINDS)}; "
                        f"allowed: {', '.join(KINDS)}")
     return KINDS[kind]
