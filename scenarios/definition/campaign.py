@@ -76,8 +76,19 @@ def _text(value: Any) -> str:
 
 
 def _field_hints(cls: type) -> dict[str, Any]:
-    names = {f.name for f in dataclasses.fields(cls) if f.init}
-    return {name: hint for name, hint in typing.get_type_hints(cls).items() if name in names}
+    """Fields of ``cls`` and, for a polymorphic table (a disturbance stream, whose ``kind``
+    picks a subclass), those of every kind: the built scenario checks the kind's own."""
+    hints: dict[str, Any] = {}
+    for kind in (cls, *_subclasses(cls)) if hasattr(cls, "table_class") else (cls,):
+        names = {f.name for f in dataclasses.fields(kind) if f.init}
+        for name, hint in typing.get_type_hints(kind).items():
+            if name in names:
+                hints.setdefault(name, hint)
+    return hints
+
+
+def _subclasses(cls: type) -> list[type]:
+    return [sub for direct in cls.__subclasses__() for sub in (direct, *_subclasses(direct))]
 
 
 def field_hint(dotted: str, where: str) -> Any:

@@ -79,7 +79,7 @@ def _statistics_columns() -> list[str]:
 def summarise(rows: list[dict[str, Any]], manifest: dict[str, Any]) -> dict[str, Any]:
     """The summary document of a campaign's rows (as :func:`pyarrow.Table.to_pylist` gives)."""
     controllers = manifest["controllers"]
-    columns = _statistics_columns()
+    columns = [c for c in _statistics_columns() if not any(isinstance(r.get(c), str) for r in rows)]
     by_cell: dict[int, list[dict]] = defaultdict(list)
     for row in rows:
         by_cell[row["cell"]].append(row)
@@ -102,8 +102,12 @@ def _controller(rows: list[dict], name: str, columns: list[str]) -> dict[str, An
     return {"n": len(mine), "n_completed": len(done),
             "n_diverged": sum(r["status_code"] == "diverged" for r in mine),
             "n_failed": sum(r["status_code"] == "failed" for r in mine),
-            "metrics": {c: t_interval([r[c] for r in done if r.get(c) is not None
-                                       and math.isfinite(r[c])]) for c in columns}}
+            "metrics": {c: t_interval([r[c] for r in done if _number(r.get(c))]) for c in columns}}
+
+
+def _number(value: Any) -> bool:
+    """A finite number (not a label such as the split's stream name, not a bool)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _claims(rows: list[dict]) -> dict[str, Any]:
@@ -124,8 +128,8 @@ def _paired(rows: list[dict], controllers: list[str], columns: list[str]) -> dic
             common = [s for s in seeds if (a, s) in by_seed and (b, s) in by_seed]
             entry = {}
             for column in columns:
-                diffs = [by_seed[(a, s)][column] - by_seed[(b, s)][column] for s in common]
-                diffs = [d for d in diffs if math.isfinite(d)]
+                diffs = [by_seed[(a, s)][column] - by_seed[(b, s)][column] for s in common
+                         if _number(by_seed[(a, s)].get(column)) and _number(by_seed[(b, s)].get(column))]
                 stats = t_interval(diffs)
                 stats["a_lower_fraction"] = (sum(d < 0 for d in diffs) / len(diffs)) if diffs else None
                 entry[column] = stats

@@ -8,11 +8,12 @@ from typing import Any
 
 HEADLINE = (("rms_position_error_m", "rms pos", 1e3, "mm"),
             ("rms_error_psi_rad", "rms psi", 1e3, "mrad"),
-            ("rms_torque_Nm", "rms u", 1.0, "N m"))
+            ("rms_torque_Nm", "rms u", 1.0, "N m"),
+            ("split_attenuation_ratio", "z/w", 1.0, "-"))  # the disturbance response's power gain
 
 
 def _mean_ci(stats: dict[str, Any], scale: float) -> str:
-    if stats["mean"] is None:
+    if stats is None or stats["mean"] is None:
         return "-"
     text = f"{stats['mean'] * scale:.4g}"
     if stats["ci95"] is not None and None not in stats["ci95"]:
@@ -32,7 +33,7 @@ def summary_table(summary: dict[str, Any]) -> str:
         table = [head]
         for name, entry in cell["controllers"].items():
             table.append([name, f"{entry['n_completed']}/{entry['n_diverged']}/{entry['n_failed']}"]
-                         + [_mean_ci(entry["metrics"][column], scale) for column, _, scale, _ in HEADLINE])
+                         + [_mean_ci(entry["metrics"].get(column), scale) for column, _, scale, _ in HEADLINE])
         widths = [max(len(row[i]) for row in table) for i in range(len(head))]
         lines += ["  " + "  ".join(v.ljust(w) for v, w in zip(row, widths)) for row in table]
         for claim, entry in cell["claims"].items():
@@ -74,9 +75,9 @@ def draw_campaign(summary: dict[str, Any], path: Path) -> None:
             for i, name in enumerate(summary["controllers"]):
                 for j, (rest, cells) in enumerate(sorted(lines.items())):
                     cells = sorted(cells, key=lambda cell: cell["values"][axis])
-                    points = [(cell["values"][axis], cell["controllers"][name]["metrics"][column])
+                    points = [(cell["values"][axis], cell["controllers"][name]["metrics"].get(column))
                               for cell in cells]
-                    points = [(x, s) for x, s in points if s["mean"] is not None]
+                    points = [(x, s) for x, s in points if s is not None and s["mean"] is not None]
                     if not points:
                         continue
                     x = [p[0] for p in points]
