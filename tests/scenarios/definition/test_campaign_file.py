@@ -113,6 +113,6 @@ def test_a_kind_specific_field_of_a_polymorphic_table_is_an_axis() -> None:
     """`disturbance.process.a` exists only for the worst-case kind the scenario's stream has."""
     c = load_campaign("anisotropy-sweep")
     levels = [(cell.scenario.controllers.anisotropic.a, cell.scenario.disturbance.process.a) for cell in c.cells]
-    assert levels == [(a, a) for a in (0.0, 0.1, 0.25, 1.0, 4.0, 16.0)]
+    assert levels == [(a, a) for a in (0.01, 0.1, 0.25, 1.0, 4.0, 16.0)]
     with pytest.raises(ValueError, match="disturbance.process has no 'b'"):
         make(grid={"disturbance.process.b": [1.0]})
