@@ -46,11 +46,26 @@ def summary_table(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _determines(summary: dict[str, Any], axis: str, other: str) -> bool:
+    """Each value of ``axis`` comes with one value of ``other`` (zipped keys, varied together)."""
+    seen: dict[str, str] = {}
+    for cell in summary["cells"]:
+        key, value = str(cell["values"][axis]), str(cell["values"][other])
+        if seen.setdefault(key, value) != value:
+            return False
+    return True
+
+
 def _numeric_axes(summary: dict[str, Any]) -> list[str]:
+    """The numeric grid axes that vary, one of each set of zipped keys."""
     values = [c["values"] for c in summary["cells"]]
-    return [a for a in summary["axes"]
-            if all(isinstance(v[a], (int, float)) and not isinstance(v[a], bool) for v in values)
-            and len({v[a] for v in values}) > 1]
+    axes: list[str] = []
+    for a in summary["axes"]:
+        if (all(isinstance(v[a], (int, float)) and not isinstance(v[a], bool) for v in values)
+                and len({v[a] for v in values}) > 1
+                and not any(_determines(summary, b, a) and _determines(summary, a, b) for b in axes)):
+            axes.append(a)
+    return axes
 
 
 def draw_campaign(summary: dict[str, Any], path: Path) -> None:
@@ -66,7 +81,9 @@ def draw_campaign(summary: dict[str, Any], path: Path) -> None:
                              squeeze=False)
     colours = plt.get_cmap("tab10")
     for r, axis in enumerate(axes_names):
-        others = [a for a in summary["axes"] if a != axis]
+        others = [a for a in summary["axes"] if a != axis and not _determines(summary, axis, a)]
+        xs = [cell["values"][axis] for cell in summary["cells"]]
+        log_x = min(xs) > 0 and max(xs) / min(xs) > 100
         lines: dict[tuple, list] = {}
         for cell in summary["cells"]:
             lines.setdefault(tuple(str(cell["values"][a]) for a in others), []).append(cell)
@@ -88,7 +105,10 @@ def draw_campaign(summary: dict[str, Any], path: Path) -> None:
                     if band:
                         ax.fill_between([p[0] for p in band], [p[1]["ci95"][0] * scale for p in band],
                                         [p[1]["ci95"][1] * scale for p in band], color=colours(i), alpha=0.2)
-            ax.set_xlabel(axis)
+            ax.set_xlabel(axis + "".join(f" = {a}" for a in summary["axes"]
+                                         if a != axis and a not in others))
+            if log_x:
+                ax.set_xscale("log")
             ax.set_ylabel(f"{label} [{unit}]")
             ax.grid(alpha=0.3)
         grid[r][0].legend(fontsize=7, loc="best")
@@ -101,8 +121,8 @@ def draw_campaign(summary: dict[str, Any], path: Path) -> None:
         y = range(len(claims))
         fractions = [e["holds_fraction"] for _, e in claims]
         ax.barh(list(y), fractions, color="#4477aa",
-                xerr=[[f - e["ci95"][0] for f, (_, e) in zip(fractions, claims)],
-                      [e["ci95"][1] - f for f, (_, e) in zip(fractions, claims)]], capsize=3)
+                xerr=[[max(0.0, f - e["ci95"][0]) for f, (_, e) in zip(fractions, claims)],  # rounding
+                      [max(0.0, e["ci95"][1] - f) for f, (_, e) in zip(fractions, claims)]], capsize=3)
         ax.set_yticks(list(y), [label[:60] for label, _ in claims], fontsize=7)
         ax.set_xlim(0, 1)
         ax.set_xlabel("fraction of seeds where the claim holds (95 % Wilson CI)")
