@@ -101,7 +101,10 @@ def plan(campaign: Campaign) -> list[Group]:
 
 
 def estimate_seconds(campaign: Campaign, groups: int, workers: int) -> float:
-    """A rough wall-time estimate for ``groups`` groups on ``workers`` workers."""
+    """A lower bound on the wall time of ``groups`` groups on ``workers`` workers: their
+    stepping loops and designs at the benchmark's per-step costs. Twins, error splits and
+    claims come on top (the shipped paper-claims took 2.4 times this), so the CLI says "at
+    least"; the live ETA comes from the measured throughput."""
     steps = campaign.cells[0].scenario.duration / campaign.cells[0].scenario.timing.Ts
     per_group = sum(LOOP_RATIO.get(c, 2.0) for c in campaign.controllers) * steps * FLOOR_S_PER_STEP
     designs = len(campaign.cells) * sum(c in STATIC for c in campaign.controllers)

@@ -106,7 +106,7 @@ def handle(args: argparse.Namespace) -> int:
     workers = args.workers or (1 if args.scheduler else os.cpu_count() or 1)
     say(f"campaign {campaign.name}: {campaign.runs} runs ({len(campaign.cells)} cells x "
         f"{len(campaign.controllers)} controllers x {len(campaign.seeds)} seeds), {todo * len(campaign.controllers)} "
-        f"to run; estimated {estimate_seconds(campaign, todo, workers):.0f} s on {workers} "
+        f"to run; at least {estimate_seconds(campaign, todo, workers):.0f} s of stepping on {workers} "
         f"worker{'s' if workers > 1 else ''}" + (" (scheduler's workers: less)" if args.scheduler else ""))
     # the folder was checked (and the resume decision taken) above: continue it
     report = run_campaign(campaign, args.out, workers=args.workers, scheduler=args.scheduler,
